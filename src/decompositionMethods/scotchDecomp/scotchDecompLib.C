@@ -1,0 +1,15 @@
+/*---------------------------------------------------------------------------*\
+  chainFoam: a working libscotchDecomp for Debian's OpenFOAM v1912
+
+Description
+    Debian ships libscotchDecomp.so as a stub ("Attempted to use <scotch>
+    without the scotchDecomp library loaded"). This translation unit compiles
+    OpenFOAM's own scotchDecomp.C from the cached v1912 source package
+    (etc/setup) against Debian's libscotch; nothing of it is copied here.
+    The library lands in FOAM_USER_LIBBIN, which etc/bashrc puts first on
+    LD_LIBRARY_PATH, so the stock decomposePar loads it instead of the stub.
+\*---------------------------------------------------------------------------*/
+
+#include "scotchDecomp.C"
+
+// ************************************************************************* //
