@@ -1,0 +1,117 @@
+/*---------------------------------------------------------------------------*\
+  chainCore
+
+Class
+    chainCore::BroadPhase
+
+Description
+    Uniform-grid spatial hash for candidate pairs: items (segment centres)
+    are counting-sorted into hash buckets of cubic cells of side h, and each
+    item visits the buckets of its own and its 3^d - 1 neighbour cells.
+    With h >= the largest interaction distance of two centres, every pair
+    within range is found; building and querying cost O(n) for bounded
+    density, with no tree and no allocation after the first call.
+
+    Faces (walls) are inserted into every cell their bounds (grown by h)
+    overlap, so an item only needs its own cell to find them.
+
+\*---------------------------------------------------------------------------*/
+#ifndef chainCore_BroadPhase_H
+#define chainCore_BroadPhase_H
+
+#include "Types.H"
+#include <cmath>
+#include <vector>
+
+namespace chainCore
+{
+
+class BroadPhase
+{
+public:
+
+    //- Sort the items at x into cells of side h
+    void build(const std::vector<Vec3>& x, double h, Dimension dim);
+
+    //- Call f(i, j) once for every i < j in neighbouring cells
+    template<class F>
+    void forEachPair(F&& f) const;
+
+    //- Insert faces given by their bounds into the face grid (same h)
+    void buildFaces(const std::vector<Vec3>& lo, const std::vector<Vec3>& hi);
+
+    //- Call f(face) for faces whose grown bounds contain x's cell
+    template<class F>
+    void forEachFace(const Vec3& x, F&& f) const;
+
+    size_t nBuckets() const { return start_.size() - 1; }
+
+private:
+
+    struct Cell { long ix, iy, iz; };
+
+    Cell cellOf(const Vec3& x) const
+    {
+        return { long(std::floor(x.x()*inv_)), long(std::floor(x.y()*inv_)),
+                 dim_ == Dimension::two ? 0L : long(std::floor(x.z()*inv_)) };
+    }
+    size_t bucket(long ix, long iy, long iz, size_t mask) const
+    {
+        const uint64_t h =
+            uint64_t(ix)*73856093ULL ^ uint64_t(iy)*19349663ULL
+          ^ uint64_t(iz)*83492791ULL;
+        return size_t((h ^ (h >> 29))*0x9E3779B97F4A7C15ULL >> 20) & mask;
+    }
+
+    Dimension dim_ = Dimension::three;
+    double inv_ = 1;
+    size_t mask_ = 0;
+    std::vector<uint32_t> start_, item_, itemBucket_;
+    std::vector<Cell> itemCell_;
+
+    size_t fmask_ = 0;
+    std::vector<uint32_t> fstart_, fitem_;
+};
+
+
+template<class F>
+void BroadPhase::forEachPair(F&& f) const
+{
+    const int nz = (dim_ == Dimension::two) ? 0 : 1;
+    const size_t n = item_.size();
+    size_t seen[27];
+    for (size_t i = 0; i < n; ++i)
+    {
+        const Cell c = itemCell_[i];
+        int nseen = 0;
+        for (long dz = -nz; dz <= nz; ++dz)
+        for (long dy = -1; dy <= 1; ++dy)
+        for (long dx = -1; dx <= 1; ++dx)
+        {
+            const size_t b = bucket(c.ix + dx, c.iy + dy, c.iz + dz, mask_);
+            bool dup = false;
+            for (int k = 0; k < nseen; ++k) if (seen[k] == b) { dup = true; break; }
+            if (dup) continue;
+            seen[nseen++] = b;
+            for (uint32_t k = start_[b]; k < start_[b + 1]; ++k)
+            {
+                const uint32_t j = item_[k];
+                if (j > i) f(uint32_t(i), j);
+            }
+        }
+    }
+}
+
+
+template<class F>
+void BroadPhase::forEachFace(const Vec3& x, F&& f) const
+{
+    if (fitem_.empty()) return;
+    const Cell c = cellOf(x);
+    const size_t b = bucket(c.ix, c.iy, c.iz, fmask_);
+    for (uint32_t k = fstart_[b]; k < fstart_[b + 1]; ++k) f(fitem_[k]);
+}
+
+} // namespace chainCore
+
+#endif

@@ -1,0 +1,506 @@
+/*---------------------------------------------------------------------------*\
+  chainCore: Chain
+\*---------------------------------------------------------------------------*/
+
+#include "Chain.H"
+#include <cmath>
+
+namespace chainCore
+{
+
+Chain::Chain
+(
+    Dimension dim,
+    const std::vector<SegmentProperties>& segments,
+    RootCondition root
+)
+:
+    dim_(dim),
+    root_(root),
+    seg_(segments)
+{
+    if (seg_.empty())
+    {
+        throw InputError("a chain needs at least 1 segment");
+    }
+    const int N = nSegments();
+    joints_.assign(std::max(N - 1, 0), JointProperties());
+    nT_ = (root_ == RootCondition::free) ? int(dim_) : 0;
+    nR_ = (dim_ == Dimension::two) ? 1 : 3;
+    nDofs_ = nT_ + nR_*N;
+    mass_ = 0;
+    for (const auto& s : seg_) mass_ += s.mass();
+
+    q_.assign(N, Quat::Identity());
+    b_.assign(N, Vec3::Zero());
+    t_.assign(N, Vec3::UnitX());
+    c_.assign(N, Vec3::Zero());
+    Gc_.assign(N, Mat3X::Zero(3, nDofs_));
+    u_ = VecX::Zero(nDofs_);
+    a_ = VecX::Zero(nDofs_);
+    Q_ = VecX::Zero(nDofs_);
+    M_ = MatX::Zero(nDofs_, nDofs_);
+    Fext_.assign(N, Vec3::Zero());
+    Text_.assign(N, Vec3::Zero());
+    Fcon_.assign(N, Vec3::Zero());
+    Tcon_.assign(N, Vec3::Zero());
+    updateKinematics();
+}
+
+
+Chain Chain::uniform
+(
+    Dimension dim, int nSegments, const SegmentProperties& seg,
+    RootCondition root
+)
+{
+    if (nSegments < 1)
+    {
+        throw InputError("a chain needs at least 1 segment (N >= 1)");
+    }
+    return Chain(dim, std::vector<SegmentProperties>(nSegments, seg), root);
+}
+
+
+void Chain::check() const
+{
+    for (const auto& s : seg_) s.check();
+    for (const auto& j : joints_)
+    {
+        if (!(j.stiffness >= 0)) throw InputError("joint stiffness must be >= 0");
+        if (!(j.damping >= 0)) throw InputError("joint damping must be >= 0");
+    }
+    if (!(rootSpring_.stiffness >= 0) || !(rootSpring_.damping >= 0))
+    {
+        throw InputError("root spring stiffness and damping must be >= 0");
+    }
+}
+
+
+// * * * * * * * * * * * * * * * Configuration  * * * * * * * * * * * * * * //
+
+void Chain::setStraight(const Vec3& start, const Vec3& axis)
+{
+    setAxes(start, std::vector<Vec3>(nSegments(), axis));
+}
+
+
+void Chain::setAxes(const Vec3& start, const std::vector<Vec3>& axes)
+{
+    if (int(axes.size()) != nSegments())
+    {
+        throw InputError("setAxes: one axis per segment expected");
+    }
+    std::vector<Quat> q(axes.size());
+    for (size_t i = 0; i < axes.size(); ++i)
+    {
+        Vec3 t = axes[i];
+        if (dim_ == Dimension::two) t.z() = 0;
+        const double n = t.norm();
+        if (!(n > 0)) throw InputError("setAxes: zero or invalid axis");
+        t /= n;
+        if (dim_ == Dimension::two)
+        {
+            q[i] = Quat(Eigen::AngleAxisd(std::atan2(t.y(), t.x()), Vec3::UnitZ()));
+        }
+        else
+        {
+            q[i] = Quat::FromTwoVectors(Vec3::UnitX(), t);
+        }
+    }
+    setConfiguration(start, q);
+}
+
+
+void Chain::setConfiguration(const Vec3& start, const std::vector<Quat>& q)
+{
+    if (int(q.size()) != nSegments())
+    {
+        throw InputError("setConfiguration: one quaternion per segment expected");
+    }
+    q_ = q;
+    for (auto& qi : q_) qi.normalize();
+    // place the base so that the first end lands on start
+    xb_ = start;
+    updateKinematics();
+    xb_ += start - r0_;
+    updateKinematics();
+}
+
+
+void Chain::setRigidVelocity(const Vec3& v, const Vec3& omega)
+{
+    Vec3 w = omega;
+    Vec3 vv = v;
+    if (dim_ == Dimension::two) { w.x() = w.y() = 0; vv.z() = 0; }
+    // the base of a free chain is its mass centre
+    for (int k = 0; k < nT_; ++k) u_(k) = vv(k);
+    for (int j = 0; j < nSegments(); ++j)
+    {
+        if (nR_ == 1) u_(nT_ + j) = w.z();
+        else u_.segment<3>(nT_ + 3*j) = w;
+    }
+}
+
+
+void Chain::setSpeeds(const VecX& u)
+{
+    if (u.size() != nDofs_) throw InputError("setSpeeds: wrong size");
+    u_ = u;
+}
+
+
+void Chain::setJoint(int j, const JointProperties& jp)
+{
+    joints_.at(j) = jp;
+}
+
+
+void Chain::setAllJoints(const JointProperties& jp)
+{
+    for (auto& j : joints_) j = jp;
+}
+
+
+void Chain::setRootSpring(const JointProperties& jp, const Vec3& direction)
+{
+    rootSpring_ = jp;
+    rootDirection_ = direction.normalized();
+}
+
+
+// * * * * * * * * * * * * * * * * Kinematics * * * * * * * * * * * * * * * //
+
+void Chain::updateKinematics()
+{
+    const int N = nSegments();
+    Vec3 s = Vec3::Zero();
+    Vec3 xm = Vec3::Zero();
+    for (int i = 0; i < N; ++i)
+    {
+        t_[i] = q_[i]*Vec3::UnitX();
+        if (dim_ == Dimension::two) t_[i].z() = 0;
+        c_[i] = s + 0.5*seg_[i].length*t_[i];
+        s += seg_[i].length*t_[i];
+        xm += seg_[i].mass()*c_[i];
+    }
+    if (root_ == RootCondition::free)
+    {
+        // base = mass centre: r0 = x_cm - (mass centre relative to r0), and
+        // b_j = (L_j t_j/m)(sum_{k>j} m_k + m_j/2)
+        r0_ = xb_ - xm/mass_;
+        double beyond = mass_;
+        for (int j = 0; j < N; ++j)
+        {
+            const double mj = seg_[j].mass();
+            beyond -= mj;
+            b_[j] = seg_[j].length*t_[j]*(beyond + 0.5*mj)/mass_;
+        }
+    }
+    else
+    {
+        r0_ = xb_;
+        for (auto& b : b_) b.setZero();
+    }
+    for (int i = 0; i < N; ++i) c_[i] += r0_;
+}
+
+
+Vec3 Chain::v0() const
+{
+    Vec3 v = Vec3::Zero();
+    for (int k = 0; k < nT_; ++k) v(k) = u_(k);
+    return v;
+}
+
+
+Vec3 Chain::omegaFromSpeeds(const VecX& u, int j) const
+{
+    if (nR_ == 1) return Vec3(0, 0, u(nT_ + j));
+    return u.segment<3>(nT_ + 3*j);
+}
+
+
+Vec3 Chain::omega(int i) const
+{
+    return omegaOf(i);
+}
+
+
+Vec3 Chain::lever(int i, int j, const Vec3& p) const
+{
+    if (j < i) return seg_[j].length*t_[j] - b_[j];
+    if (j == i) return p - segmentStart(i) - b_[j];
+    return -b_[j];
+}
+
+
+Vec3 Chain::pointVelocity(int i, const Vec3& p) const
+{
+    Vec3 v = v0();
+    const int jEnd = (root_ == RootCondition::free) ? nSegments() : i + 1;
+    for (int j = 0; j < jEnd; ++j)
+    {
+        v += omegaOf(j).cross(lever(i, j, p));
+    }
+    return v;
+}
+
+
+Vec3 Chain::velocity(int i) const
+{
+    return pointVelocity(i, c_[i]);
+}
+
+
+Vec3 Chain::massCentre() const
+{
+    Vec3 x = Vec3::Zero();
+    for (int i = 0; i < nSegments(); ++i) x += seg_[i].mass()*c_[i];
+    return x/mass_;
+}
+
+
+double Chain::jointError() const
+{
+    double e = 0;
+    for (int i = 0; i + 1 < nSegments(); ++i)
+    {
+        e = std::max
+        (
+            e, (segmentEnd(i) - segmentStart(i + 1)).norm()/seg_[i].length
+        );
+    }
+    return e;
+}
+
+
+void Chain::pointJacobian(int i, const Vec3& p, Mat3X& G) const
+{
+    G.setZero(3, nDofs_);
+    for (int k = 0; k < nT_; ++k) G(k, k) = 1;
+    const int jEnd = (root_ == RootCondition::free) ? nSegments() : i + 1;
+    for (int j = 0; j < jEnd; ++j)
+    {
+        const Vec3 a = lever(i, j, p);
+        if (nR_ == 1)
+        {
+            G(0, nT_ + j) = -a.y();
+            G(1, nT_ + j) = a.x();
+        }
+        else
+        {
+            G.block<3, 3>(0, nT_ + 3*j) = -skew(a);
+        }
+    }
+}
+
+
+// * * * * * * * * * * * * * * * * * Dynamics * * * * * * * * * * * * * * * //
+
+void Chain::updateMass()
+{
+    M_.setZero();
+    for (int i = 0; i < nSegments(); ++i)
+    {
+        pointJacobian(i, c_[i], Gc_[i]);
+        const double m = seg_[i].mass();
+        M_.noalias() += m*Gc_[i].transpose()*Gc_[i];
+        const double It = seg_[i].inertiaTransverse();
+        if (nR_ == 1)
+        {
+            M_(nT_ + i, nT_ + i) += It;
+        }
+        else
+        {
+            const double Ia = seg_[i].inertiaAxial();
+            M_.block<3, 3>(nT_ + 3*i, nT_ + 3*i) +=
+                It*Mat3::Identity() + (Ia - It)*t_[i]*t_[i].transpose();
+        }
+    }
+    ldlt_.compute(M_);
+}
+
+
+void Chain::addSpringTorques(std::vector<Vec3>& T) const
+{
+    auto bend = [this](const Vec3& ta, const Vec3& tb, Vec3& axis) -> double
+    {
+        const Vec3 cr = ta.cross(tb);
+        const double s = cr.norm();
+        const double c = ta.dot(tb);
+        if (dim_ == Dimension::two)
+        {
+            axis = Vec3::UnitZ();
+            return std::atan2(cr.z(), c);
+        }
+        if (s < 1e-300) { axis.setZero(); return (c > 0) ? 0 : pi; }
+        axis = cr/s;
+        return std::atan2(s, c);
+    };
+
+    Vec3 n;
+    for (int j = 0; j + 1 < nSegments(); ++j)
+    {
+        const JointProperties& jp = joints_[j];
+        if (jp.stiffness == 0 && jp.damping == 0) continue;
+        const double th = bend(t_[j], t_[j + 1], n);
+        const Vec3 tau =
+            -jp.stiffness*th*n - jp.damping*(omegaOf(j + 1) - omegaOf(j));
+        T[j + 1] += tau;
+        T[j] -= tau;
+    }
+    if (root_ == RootCondition::clamped)
+    {
+        const double th = bend(rootDirection_, t_[0], n);
+        T[0] += -rootSpring_.stiffness*th*n - rootSpring_.damping*omegaOf(0);
+    }
+}
+
+
+void Chain::computeAcceleration(const Vec3& g)
+{
+    updateMass();
+    recomputeAcceleration(g);
+}
+
+
+void Chain::recomputeAcceleration(const Vec3& g)
+{
+    const int N = nSegments();
+    std::vector<Vec3> T(N);
+    for (int i = 0; i < N; ++i) T[i] = Text_[i] + Tcon_[i];
+    addSpringTorques(T);
+
+    Q_.setZero();
+    const bool free = (root_ == RootCondition::free);
+    std::vector<Vec3> w(N);
+    for (int j = 0; j < N; ++j) w[j] = omegaOf(j);
+    for (int i = 0; i < N; ++i)
+    {
+        const double m = seg_[i].mass();
+        // centripetal part of the centre's acceleration: the levers rotate
+        // with their own segment
+        Vec3 ab = Vec3::Zero();
+        const int jEnd = free ? N : i + 1;
+        for (int j = 0; j < jEnd; ++j)
+        {
+            ab += w[j].cross(w[j].cross(lever(i, j, c_[i])));
+        }
+
+        Vec3 F = Fext_[i] + Fcon_[i] + m*g;
+        if (dim_ == Dimension::two) F.z() = 0;
+        Q_.noalias() += Gc_[i].transpose()*(F - m*ab);
+
+        if (nR_ == 1)
+        {
+            Q_(nT_ + i) += T[i].z();
+        }
+        else
+        {
+            const double It = seg_[i].inertiaTransverse();
+            const double Ia = seg_[i].inertiaAxial();
+            const Vec3 Iw = It*w[i] + (Ia - It)*t_[i].dot(w[i])*t_[i];
+            Q_.segment<3>(nT_ + 3*i) += T[i] - w[i].cross(Iw);
+        }
+    }
+    a_ = ldlt_.solve(Q_);
+}
+
+
+void Chain::drift(double h)
+{
+    for (int k = 0; k < nT_; ++k) xb_(k) += h*u_(k);
+    for (int i = 0; i < nSegments(); ++i)
+    {
+        const Vec3 w = omegaOf(i);
+        const double wn = w.norm();
+        if (wn*h > 0)
+        {
+            q_[i] = Quat(Eigen::AngleAxisd(wn*h, w/wn))*q_[i];
+            q_[i].normalize();
+        }
+    }
+    updateKinematics();
+}
+
+
+double Chain::kineticEnergy() const
+{
+    return 0.5*u_.dot(M_*u_);
+}
+
+
+double Chain::jointAngle(int j) const
+{
+    return std::atan2(t_[j].cross(t_[j + 1]).norm(), t_[j].dot(t_[j + 1]));
+}
+
+
+double Chain::potentialEnergy(const Vec3& g) const
+{
+    double V = 0;
+    for (int i = 0; i < nSegments(); ++i) V -= seg_[i].mass()*g.dot(c_[i]);
+    for (int j = 0; j + 1 < nSegments(); ++j)
+    {
+        const double th = jointAngle(j);
+        V += 0.5*joints_[j].stiffness*th*th;
+    }
+    if (root_ == RootCondition::clamped)
+    {
+        const double th =
+            std::atan2(rootDirection_.cross(t_[0]).norm(), rootDirection_.dot(t_[0]));
+        V += 0.5*rootSpring_.stiffness*th*th;
+    }
+    return V;
+}
+
+
+Vec3 Chain::linearMomentum() const
+{
+    Vec3 p = Vec3::Zero();
+    for (int i = 0; i < nSegments(); ++i) p += seg_[i].mass()*velocity(i);
+    return p;
+}
+
+
+Vec3 Chain::angularMomentum(const Vec3& about) const
+{
+    Vec3 L = Vec3::Zero();
+    for (int i = 0; i < nSegments(); ++i)
+    {
+        const double It = seg_[i].inertiaTransverse();
+        const double Ia = seg_[i].inertiaAxial();
+        const Vec3 w = omegaOf(i);
+        Vec3 Iw = It*w;
+        if (nR_ == 3) Iw += (Ia - It)*t_[i].dot(w)*t_[i];
+        L += seg_[i].mass()*(c_[i] - about).cross(velocity(i)) + Iw;
+    }
+    return L;
+}
+
+
+double Chain::springRate() const
+{
+    double r = 0;
+    auto rate = [&r](const JointProperties& jp, double I)
+    {
+        r = std::max(r, std::sqrt(jp.stiffness/I));
+        r = std::max(r, jp.damping/I);
+    };
+    for (int j = 0; j + 1 < nSegments(); ++j)
+    {
+        rate
+        (
+            joints_[j],
+            std::min(seg_[j].inertiaTransverse(), seg_[j + 1].inertiaTransverse())
+        );
+    }
+    if (root_ == RootCondition::clamped)
+    {
+        rate(rootSpring_, seg_[0].inertiaTransverse());
+    }
+    return r;
+}
+
+} // namespace chainCore

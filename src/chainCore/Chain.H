@@ -1,0 +1,225 @@
+/*---------------------------------------------------------------------------*\
+  chainCore
+
+Class
+    chainCore::Chain
+
+Description
+    One flexible fibre: a chain of N rigid slender segments joined end to end
+    by ball-and-socket joints (pin joints in 2D).
+
+    Joints are held exactly by using reduced (minimal) coordinates: the
+    configuration is the position r0 of the chain's first end plus one unit
+    quaternion per segment; segment i starts at
+        s_i = r0 + sum_{j<i} L_j t_j,   t_j = q_j e_x,
+    so the joint condition end_i == start_{i+1} is an identity, not a
+    constraint to be solved or projected (no drift, no Baumgarte terms).
+    The generalized speeds are u = (v, omega_0, ..., omega_{N-1}): the
+    velocity of the base and the segments' angular velocities (world
+    frame). The base of a free chain is its mass centre, which makes M
+    block-diagonal in translation, so that free flight conserves linear
+    momentum exactly; a rooted chain's base is its root.
+    This is Lagrange's equation for the holonomic multibody system written in
+    independent coordinates (Kane's form):
+        M(q) du/dt = Q(q, u),
+        M = sum_i [ m_i Gc_i^T Gc_i + Bw_i^T I_i Bw_i ],
+        Q = sum_i [ Gc_i^T (F_i - m_i a_i^b) + Bw_i^T (T_i - w_i x I_i w_i) ],
+    with Gc_i = d(c_i')/du the centre-velocity Jacobian and a_i^b the
+    velocity-dependent (centripetal) part of the centre acceleration.
+    A multiplier formulation would need 3(N-1) constraint rows, their
+    stabilisation and a projection step; the reduced form needs none and its
+    mass matrix is only (3+3N) square (2+N in 2D). The price, a dense M per
+    chain, is small for the few segments a fibre has.
+
+    In 2D the chain moves in the plane z = const: v0 has 2 components and
+    each segment rotates about z only (1 component).
+
+    Root conditions: free; pinned (r0 fixed in space, a pin/ball joint to
+    the world); clamped (pinned plus a rotational spring to a reference
+    direction, for cantilevers).
+
+    Joint bending springs and dampers (optional, per joint) act on the
+    angle between adjacent axes; with all stiffnesses zero the fibre is
+    freely jointed; rigid() makes every joint very stiff.
+
+\*---------------------------------------------------------------------------*/
+#ifndef chainCore_Chain_H
+#define chainCore_Chain_H
+
+#include "Segment.H"
+#include <Eigen/Cholesky>
+#include <vector>
+
+namespace chainCore
+{
+
+enum class RootCondition { free, pinned, clamped };
+
+struct JointProperties
+{
+    double stiffness = 0;   // bending stiffness [N m/rad]
+    double damping = 0;     // bending damping [N m s/rad]
+};
+
+class Chain
+{
+public:
+
+    Chain
+    (
+        Dimension dim,
+        const std::vector<SegmentProperties>& segments,
+        RootCondition root = RootCondition::free
+    );
+
+    //- N equal segments
+    static Chain uniform
+    (
+        Dimension dim, int nSegments, const SegmentProperties& seg,
+        RootCondition root = RootCondition::free
+    );
+
+    // Configuration
+
+        //- Straight chain starting at start along axis
+        void setStraight(const Vec3& start, const Vec3& axis);
+
+        //- Chain starting at start with segment axes along axes[i]
+        //  (in 2D the axes must lie in the xy-plane)
+        void setAxes(const Vec3& start, const std::vector<Vec3>& axes);
+
+        //- Full configuration (first end and one quaternion per segment)
+        void setConfiguration(const Vec3& start, const std::vector<Quat>& q);
+
+        //- Rigid motion: every point moves with v + omega x (x - xc)
+        //  about the chain's mass centre xc
+        void setRigidVelocity(const Vec3& v, const Vec3& omega);
+
+        //- Generalized speeds
+        void setSpeeds(const VecX& u);
+        const VecX& speeds() const { return u_; }
+        VecX& speedsRef() { return u_; }
+
+        //- Joint properties: joint j joins segments j and j+1
+        void setJoint(int j, const JointProperties& jp);
+        void setAllJoints(const JointProperties& jp);
+        const JointProperties& joint(int j) const { return joints_[j]; }
+
+        //- Root spring (clamped root): stiffness, damping, reference direction
+        void setRootSpring(const JointProperties& jp, const Vec3& direction);
+
+    // Access
+
+        Dimension dim() const { return dim_; }
+        int nSegments() const { return int(seg_.size()); }
+        int nDofs() const { return nDofs_; }
+        int nTranslationDofs() const { return nT_; }
+        RootCondition root() const { return root_; }
+        const SegmentProperties& segment(int i) const { return seg_[i]; }
+        double mass() const { return mass_; }
+
+        const Vec3& start() const { return r0_; }
+        const Quat& orientation(int i) const { return q_[i]; }
+        const Vec3& axis(int i) const { return t_[i]; }
+        const Vec3& centre(int i) const { return c_[i]; }
+        Vec3 segmentStart(int i) const { return c_[i] - 0.5*seg_[i].length*t_[i]; }
+        Vec3 segmentEnd(int i) const { return c_[i] + 0.5*seg_[i].length*t_[i]; }
+        Vec3 end() const { return segmentEnd(nSegments() - 1); }
+        Vec3 velocity(int i) const;           // of the segment centre
+        Vec3 omega(int i) const;              // of segment i
+        Vec3 pointVelocity(int i, const Vec3& p) const;
+        Vec3 massCentre() const;
+
+        //- Largest joint gap |end_i - start_{i+1}| relative to the length
+        double jointError() const;
+
+    // Loads (set by the caller before each step; fluid coupling plugs here)
+
+        std::vector<Vec3>& externalForce() { return Fext_; }
+        std::vector<Vec3>& externalTorque() { return Text_; }
+        const std::vector<Vec3>& externalForce() const { return Fext_; }
+        const std::vector<Vec3>& externalTorque() const { return Text_; }
+
+        //- Contact forces of soft contact models (summed by the system)
+        std::vector<Vec3>& contactForce() { return Fcon_; }
+        std::vector<Vec3>& contactTorque() { return Tcon_; }
+
+    // Dynamics
+
+        //- Mass matrix and its factorization at the current configuration
+        void updateMass();
+
+        //- Generalized accelerations M^-1 Q at the current state
+        void computeAcceleration(const Vec3& g);
+
+        //- The same with the mass matrix kept (only the speeds changed)
+        void recomputeAcceleration(const Vec3& g);
+        const VecX& acceleration() const { return a_; }
+
+        //- Jacobian of the world velocity of point p on segment i (3 x nDofs)
+        void pointJacobian(int i, const Vec3& p, Mat3X& G) const;
+
+        //- x = M^-1 b
+        template<class In, class Out>
+        void solveMass(const In& b, Out& x) const { x = ldlt_.solve(b); }
+
+        //- Advance the configuration with the current speeds over h
+        //  (r0 += h v0; q_i = exp(h w_i) q_i)
+        void drift(double h);
+
+        double kineticEnergy() const;      // 1/2 u^T M u (mass must be current)
+        double potentialEnergy(const Vec3& g) const;  // gravity + springs
+        Vec3 linearMomentum() const;
+        Vec3 angularMomentum(const Vec3& about) const;
+
+        //- Total bending angle at joint j [rad] (0 = straight)
+        double jointAngle(int j) const;
+
+        //- Smallest angular frequency scale for the documented time step
+        //  criterion: max over springs of sqrt(k/I) and c/I
+        double springRate() const;
+
+        //- Throws InputError on an unphysical chain
+        void check() const;
+
+
+private:
+
+    void updateKinematics();
+    Vec3 v0() const;
+    //- Lever of omega_j in the velocity of point p on segment i
+    Vec3 lever(int i, int j, const Vec3& p) const;
+    Vec3 omegaOf(int j) const { return omegaFromSpeeds(u_, j); }
+    Vec3 omegaFromSpeeds(const VecX& u, int j) const;
+    void addSpringTorques(std::vector<Vec3>& T) const;
+
+    Dimension dim_;
+    RootCondition root_;
+    std::vector<SegmentProperties> seg_;
+    std::vector<JointProperties> joints_;
+    JointProperties rootSpring_;
+    Vec3 rootDirection_ = Vec3::UnitX();
+    int nT_ = 0, nR_ = 0, nDofs_ = 0;
+    double mass_ = 0;
+
+    // state: base point (mass centre of a free chain, else the root)
+    Vec3 xb_ = Vec3::Zero();
+    Vec3 r0_ = Vec3::Zero();        // first end (derived)
+    std::vector<Vec3> b_;           // mass-centre levers (free chains)
+    std::vector<Quat> q_;
+    VecX u_;
+
+    // derived
+    std::vector<Vec3> t_, c_;
+    std::vector<Mat3X> Gc_;     // centre Jacobians
+    MatX M_;
+    Eigen::LDLT<MatX> ldlt_;
+    VecX Q_, a_;
+
+    // loads
+    std::vector<Vec3> Fext_, Text_, Fcon_, Tcon_;
+};
+
+} // namespace chainCore
+
+#endif

@@ -1,0 +1,890 @@
+/*---------------------------------------------------------------------------*\
+  chainCore: ChainSystem
+\*---------------------------------------------------------------------------*/
+
+#include "ChainSystem.H"
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace chainCore
+{
+
+using RowMap = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic>>;
+using ConstRowMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic>>;
+
+void SystemParameters::check() const
+{
+    auto fail = [](const std::string& entry, const std::string& rule)
+    {
+        throw InputError("entry '" + entry + "' is out of range: " + rule);
+    };
+    if (dim == Dimension::two && gravity.z() != 0) fail("gravity", "in 2D it must lie in the xy-plane");
+    if (maxIterations < 1) fail("maxIterations", ">= 1");
+    if (!(tolerance > 0)) fail("tolerance", "> 0");
+    if (maxImpactCuts < 0) fail("maxImpactCuts", ">= 0");
+    if (!(maxStep > 0)) fail("maxStep", "> 0");
+    if (!(motionFraction > 0 && motionFraction <= 1)) fail("motionFraction", "0 < f <= 1");
+    if (!(springFraction > 0 && springFraction <= 1)) fail("springFraction", "0 < f <= 1");
+    if (!(softFraction > 0 && softFraction <= 0.5)) fail("softFraction", "0 < f <= 0.5");
+    contact.check();
+}
+
+
+ChainSystem::ChainSystem(const SystemParameters& p)
+:
+    p_(p)
+{
+    p_.check();
+    model_ = ContactModel::New(p_.contactModel, p_.contact);
+}
+
+
+int ChainSystem::addChain(const Chain& c)
+{
+    if (c.dim() != p_.dim)
+    {
+        throw InputError("chain dimension differs from the system's");
+    }
+    c.check();
+    chains_.push_back(c);
+    indexSegments();
+    dirty_ = true;
+    return int(chains_.size()) - 1;
+}
+
+
+int ChainSystem::addWall(const Wall& w)
+{
+    walls_.push_back(w);
+    facesDirty_ = true;
+    planes_.clear();
+    for (size_t k = 0; k < walls_.size(); ++k)
+    {
+        if (walls_[k].kind() == Wall::Kind::plane) planes_.push_back(int(k));
+    }
+    return int(walls_.size()) - 1;
+}
+
+
+void ChainSystem::indexSegments()
+{
+    owner_.clear();
+    chainFirst_.clear();
+    maxExtent_ = 0;
+    minDiameter_ = std::numeric_limits<double>::max();
+    maxDiameter_ = 0;
+    minMass_ = std::numeric_limits<double>::max();
+    for (size_t c = 0; c < chains_.size(); ++c)
+    {
+        chainFirst_.push_back(int(owner_.size()));
+        for (int s = 0; s < chains_[c].nSegments(); ++s)
+        {
+            owner_.emplace_back(int(c), s);
+            const SegmentProperties& sp = chains_[c].segment(s);
+            maxExtent_ = std::max(maxExtent_, sp.length + sp.diameter);
+            minDiameter_ = std::min(minDiameter_, sp.diameter);
+            maxDiameter_ = std::max(maxDiameter_, sp.diameter);
+            minMass_ = std::min(minMass_, sp.mass());
+        }
+    }
+    minRadius_ = minDiameter_/2;
+    const double cell = maxExtent_ + 2*maxDiameter_;
+    if (cell != cellSize_) facesDirty_ = true;
+    cellSize_ = cell;
+    centres_.resize(owner_.size());
+}
+
+
+// * * * * * * * * * * * * * * * Time step  * * * * * * * * * * * * * * * * //
+
+double ChainSystem::maxPointSpeed() const
+{
+    double v = 0;
+    for (const Chain& c : chains_)
+    {
+        for (int i = 0; i < c.nSegments(); ++i)
+        {
+            v = std::max
+            (
+                v,
+                c.velocity(i).norm() + c.omega(i).norm()*0.5*c.segment(i).length
+            );
+        }
+    }
+    for (const Wall& w : walls_)
+    {
+        if (w.moves())
+        {
+            for (const Vec3& x : w.vertices()) v = std::max(v, w.velocityAt(x).norm());
+        }
+    }
+    return v;
+}
+
+
+double ChainSystem::stableTimeStep() const
+{
+    double h = p_.maxStep;
+    if (chains_.empty()) return h;
+    const double v = maxPointSpeed();
+    if (v > 0) h = std::min(h, p_.motionFraction*minDiameter_/v);
+    double rate = 0;
+    for (const Chain& c : chains_) rate = std::max(rate, c.springRate());
+    if (rate > 0) h = std::min(h, p_.springFraction/rate);
+    if (!model_->impulsive())
+    {
+        h = std::min
+        (
+            h,
+            p_.softFraction*std::min
+            (
+                model_->criticalTimeStep(minMass_/2, minRadius_/2),
+                model_->criticalTimeStep(minMass_, minRadius_)
+            )
+        );
+    }
+    return h;
+}
+
+
+double ChainSystem::detectionGap(double h) const
+{
+    const double g = p_.gravity.norm();
+    const double gap = 2*maxPointSpeed()*h + g*h*h + 0.1*minDiameter_;
+    return std::min(gap, cellSize_ - maxExtent_);
+}
+
+
+// * * * * * * * * * * * * * * * * Detection  * * * * * * * * * * * * * * * //
+
+void ChainSystem::findCandidates(double maxGap)
+{
+    for (size_t k = 0; k < owner_.size(); ++k)
+    {
+        centres_[k] = chains_[owner_[k].first].centre(owner_[k].second);
+    }
+    grid_.build(centres_, cellSize_, p_.dim);
+
+    bool moving = false;
+    for (const Wall& w : walls_) moving = moving || w.moves();
+    if (facesDirty_ || moving)
+    {
+        std::vector<Vec3> lo, hi;
+        std::vector<int> faceIds;
+        for (size_t k = 0; k < walls_.size(); ++k)
+        {
+            if (walls_[k].kind() != Wall::Kind::face) continue;
+            Vec3 a, b;
+            walls_[k].bounds(a, b);
+            lo.push_back(a);
+            hi.push_back(b);
+        }
+        grid_.buildFaces(lo, hi);
+        facesDirty_ = false;
+    }
+
+    candidates_.clear();
+    grid_.forEachPair
+    (
+        [&](uint32_t i, uint32_t j)
+        {
+            const auto& oi = owner_[i];
+            const auto& oj = owner_[j];
+            if (oi.first == oj.first)
+            {
+                if (!p_.selfContact || std::abs(oi.second - oj.second) <= 1) return;
+            }
+            const SegmentProperties& si = chains_[oi.first].segment(oi.second);
+            const SegmentProperties& sj = chains_[oj.first].segment(oj.second);
+            const double reach =
+                0.5*(si.length + sj.length) + si.radius() + sj.radius() + maxGap;
+            if ((centres_[i] - centres_[j]).squaredNorm() <= reach*reach)
+            {
+                candidates_.push_back({i, j});
+            }
+        }
+    );
+
+    // faces are numbered among walls of kind face, in wall order
+    std::vector<int> faceWall;
+    for (size_t k = 0; k < walls_.size(); ++k)
+    {
+        if (walls_[k].kind() == Wall::Kind::face) faceWall.push_back(int(k));
+    }
+    wallCandidates_.clear();
+    for (size_t k = 0; k < owner_.size(); ++k)
+    {
+        grid_.forEachFace
+        (
+            centres_[k],
+            [&](uint32_t f) { wallCandidates_.push_back({uint32_t(k), uint32_t(faceWall[f])}); }
+        );
+        for (int w : planes_) wallCandidates_.push_back({uint32_t(k), uint32_t(w)});
+    }
+}
+
+
+void ChainSystem::narrowPhase(double maxGap, std::vector<Contact>& out) const
+{
+    out.clear();
+    const uint64_t nSeg = owner_.size();
+    auto key = [](uint64_t a, uint64_t b, int f)
+    {
+        return (a << 36) | (b << 4) | uint64_t(f & 15);
+    };
+
+    GeometricContact gc[2];
+    for (const Candidate& cd : candidates_)
+    {
+        const auto& oa = owner_[cd.a];
+        const auto& ob = owner_[cd.b];
+        const Chain& A = chains_[oa.first];
+        const Chain& B = chains_[ob.first];
+        const double rA = A.segment(oa.second).radius();
+        const double rB = B.segment(ob.second).radius();
+        const int n = segmentPairContacts
+        (
+            A.segmentStart(oa.second), A.segmentEnd(oa.second), rA,
+            B.segmentStart(ob.second), B.segmentEnd(ob.second), rB,
+            maxGap, p_.dim, gc
+        );
+        for (int k = 0; k < n; ++k)
+        {
+            Contact c;
+            c.ca = oa.first; c.sa = oa.second;
+            c.cb = ob.first; c.sb = ob.second;
+            c.feature = gc[k].feature;
+            c.key = key(cd.a, cd.b, c.feature);
+            c.n = gc[k].normal;
+            // both bodies take the impulse at one point, the middle of the
+            // gap, so that friction conserves angular momentum exactly
+            c.pA = 0.5*((gc[k].pA - rA*c.n) + (gc[k].pB + rB*c.n));
+            c.pB = c.pA;
+            c.gap = gc[k].gap;
+            out.push_back(c);
+        }
+    }
+    for (const WallCandidate& wc : wallCandidates_)
+    {
+        const auto& oa = owner_[wc.seg];
+        const Chain& A = chains_[oa.first];
+        const double rA = A.segment(oa.second).radius();
+        const int n = walls_[wc.wall].contacts
+        (
+            A.segmentStart(oa.second), A.segmentEnd(oa.second), rA, maxGap,
+            p_.dim, oa.second == 0, gc
+        );
+        for (int k = 0; k < n; ++k)
+        {
+            Contact c;
+            c.ca = oa.first; c.sa = oa.second;
+            c.cb = -1; c.sb = int(wc.wall);
+            c.feature = gc[k].feature;
+            c.key = key(wc.seg, nSeg + wc.wall, c.feature);
+            c.n = gc[k].normal;
+            c.pA = gc[k].pA - rA*c.n;
+            c.pB = gc[k].pB;
+            c.gap = gc[k].gap;
+            out.push_back(c);
+        }
+    }
+}
+
+
+// * * * * * * * * * * * * * * * Impulse solver  * * * * * * * * * * * * * * //
+
+void ChainSystem::buildRows(std::vector<Contact>& cs)
+{
+    const bool two = (p_.dim == Dimension::two);
+    const int nr = two ? 2 : 3;
+
+    size_t total = 0;
+    for (Contact& c : cs)
+    {
+        c.nA = chains_[c.ca].nDofs();
+        c.nB = (c.cb >= 0 && c.cb != c.ca) ? chains_[c.cb].nDofs() : 0;
+        total += 2*nr*(c.nA + c.nB);
+    }
+    arena_.resize(total);
+
+    Mat3X G, GB;
+    size_t off = 0;
+    for (Contact& c : cs)
+    {
+        // local frame
+        if (two)
+        {
+            c.n.z() = 0;
+            c.n.normalize();
+            c.t1 = Vec3(-c.n.y(), c.n.x(), 0);
+            c.t2 = Vec3::UnitZ();
+        }
+        else
+        {
+            const Vec3 ref = std::abs(c.n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+            c.t1 = c.n.cross(ref).normalized();
+            c.t2 = c.n.cross(c.t1);
+        }
+        Eigen::Matrix<double, 3, 3> Rt;
+        Rt.row(0) = c.n.transpose();
+        Rt.row(1) = c.t1.transpose();
+        Rt.row(2) = c.t2.transpose();
+
+        const Chain& A = chains_[c.ca];
+        A.pointJacobian(c.sa, c.pA, G);
+        if (c.cb == c.ca)
+        {
+            A.pointJacobian(c.sb, c.pB, GB);
+            G -= GB;
+        }
+        c.offJA = off; off += nr*c.nA;
+        c.offKA = off; off += nr*c.nA;
+        RowMap JA(arena_.data() + c.offJA, nr, c.nA);
+        RowMap KA(arena_.data() + c.offKA, c.nA, nr);
+        JA = (Rt*G).topRows(nr);
+        MatX Jt = JA.transpose();
+        MatX K;
+        A.solveMass(Jt, K);
+        KA = K;
+        Mat3 W = Mat3::Zero();
+        W.topLeftCorner(nr, nr) = JA*KA;
+
+        c.vWall.setZero();
+        if (c.nB > 0)
+        {
+            const Chain& B = chains_[c.cb];
+            B.pointJacobian(c.sb, c.pB, GB);
+            c.offJB = off; off += nr*c.nB;
+            c.offKB = off; off += nr*c.nB;
+            RowMap JB(arena_.data() + c.offJB, nr, c.nB);
+            RowMap KB(arena_.data() + c.offKB, c.nB, nr);
+            JB = (Rt*GB).topRows(nr);
+            MatX JtB = JB.transpose();
+            B.solveMass(JtB, K);
+            KB = K;
+            W.topLeftCorner(nr, nr) += JB*KB;
+        }
+        else if (c.cb < 0)
+        {
+            c.vWall = Rt*walls_[c.sb].velocityAt(c.pB);
+            if (two) c.vWall.z() = 0;
+        }
+        if (two) W(2, 2) = 1;
+        c.W = W;
+        c.lambda.setZero();
+    }
+}
+
+
+Vec3 ChainSystem::localVelocity(const Contact& c) const
+{
+    const int nr = (p_.dim == Dimension::two) ? 2 : 3;
+    Vec3 v = Vec3::Zero();
+    ConstRowMap JA(arena_.data() + c.offJA, nr, c.nA);
+    v.head(nr) = JA*chains_[c.ca].speeds();
+    if (c.nB > 0)
+    {
+        ConstRowMap JB(arena_.data() + c.offJB, nr, c.nB);
+        v.head(nr) -= JB*chains_[c.cb].speeds();
+    }
+    return v - c.vWall;
+}
+
+
+void ChainSystem::applyImpulse(const Contact& c, const Vec3& d)
+{
+    const int nr = (p_.dim == Dimension::two) ? 2 : 3;
+    ConstRowMap KA(arena_.data() + c.offKA, c.nA, nr);
+    chains_[c.ca].speedsRef() += KA*d.head(nr);
+    if (c.nB > 0)
+    {
+        ConstRowMap KB(arena_.data() + c.offKB, c.nB, nr);
+        chains_[c.cb].speedsRef() -= KB*d.head(nr);
+    }
+}
+
+
+int ChainSystem::solve(std::vector<Contact>& cs, bool friction)
+{
+    const bool two = (p_.dim == Dimension::two);
+    const double mu = p_.contact.friction;
+    int it = 0;
+    for (; it < p_.maxIterations; ++it)
+    {
+        double maxdv = 0;
+        for (Contact& c : cs)
+        {
+            const Vec3 v = localVelocity(c);
+            Vec3 d = Vec3::Zero();
+            const double ln = std::max(c.lo, c.lambda(0) - (v(0) - c.target)/c.W(0, 0));
+            d(0) = ln - c.lambda(0);
+            if (friction && mu > 0)
+            {
+                const double cap = mu*ln;
+                if (two)
+                {
+                    const double vt = v(1) + c.W(1, 0)*d(0);
+                    double lt = c.lambda(1) - vt/c.W(1, 1);
+                    lt = std::max(-cap, std::min(cap, lt));
+                    d(1) = lt - c.lambda(1);
+                }
+                else
+                {
+                    const Eigen::Vector2d vt = v.tail<2>() + c.W.block<2, 1>(1, 0)*d(0);
+                    Eigen::Vector2d lt =
+                        c.lambda.tail<2>() - c.W.block<2, 2>(1, 1).inverse()*vt;
+                    const double ltn = lt.norm();
+                    if (ltn > cap) lt *= cap/ltn;
+                    d.tail<2>() = lt - c.lambda.tail<2>();
+                }
+            }
+            else if (c.lambda.tail<2>().squaredNorm() > 0)
+            {
+                d.tail<2>() = -c.lambda.tail<2>();
+            }
+            if (d.squaredNorm() == 0) continue;
+            c.lambda += d;
+            applyImpulse(c, d);
+            maxdv = std::max(maxdv, (c.W*d).cwiseAbs().maxCoeff());
+        }
+        if (maxdv < p_.tolerance) { ++it; break; }
+    }
+    return it;
+}
+
+
+void ChainSystem::warmStart
+(
+    std::vector<Contact>& cs, const std::unordered_map<uint64_t, Vec3>& cache
+)
+{
+    for (Contact& c : cs)
+    {
+        auto it = cache.find(c.key);
+        if (it == cache.end()) continue;
+        Vec3 l = it->second;
+        l(0) = std::max(l(0), c.lo);
+        c.lambda = l;
+        applyImpulse(c, l);
+    }
+}
+
+
+void ChainSystem::store
+(
+    const std::vector<Contact>& cs, std::unordered_map<uint64_t, Vec3>& cache
+) const
+{
+    cache.clear();
+    cache.reserve(cs.size());
+    for (const Contact& c : cs)
+    {
+        if (c.lambda(0) > 0) cache.emplace(c.key, c.lambda);
+    }
+}
+
+
+// * * * * * * * * * * * * * * * Soft contacts  * * * * * * * * * * * * * * //
+
+void ChainSystem::softContactForces()
+{
+    for (Chain& c : chains_)
+    {
+        for (auto& f : c.contactForce()) f.setZero();
+        for (auto& t : c.contactTorque()) t.setZero();
+    }
+    findCandidates(0.0);
+    narrowPhase(0.0, contacts_);
+
+    std::unordered_map<uint64_t, Vec3> history;
+    history.reserve(contacts_.size());
+    stats_.maxOverlap = 0;
+    int n = 0;
+    for (const Contact& c : contacts_)
+    {
+        if (c.gap >= 0) continue;
+        ++n;
+        Chain& A = chains_[c.ca];
+        const SegmentProperties& sA = A.segment(c.sa);
+        Vec3 vB;
+        double mEff, rEff;
+        if (c.cb >= 0)
+        {
+            const Chain& B = chains_[c.cb];
+            const SegmentProperties& sB = B.segment(c.sb);
+            vB = B.pointVelocity(c.sb, c.pB);
+            mEff = sA.mass()*sB.mass()/(sA.mass() + sB.mass());
+            rEff = sA.radius()*sB.radius()/(sA.radius() + sB.radius());
+        }
+        else
+        {
+            vB = walls_[c.sb].velocityAt(c.pB);
+            mEff = sA.mass();
+            rEff = sA.radius();
+        }
+        const Vec3 rel = A.pointVelocity(c.sa, c.pA) - vB;
+        SoftContactState s;
+        s.overlap = -c.gap;
+        s.vn = rel.dot(c.n);
+        s.vt = rel - s.vn*c.n;
+        s.mEff = mEff;
+        s.rEff = rEff;
+        s.dt = stats_.h;
+        Vec3 hist = Vec3::Zero();
+        auto it = history_.find(c.key);
+        if (it != history_.end())
+        {
+            hist = it->second - it->second.dot(c.n)*c.n;   // rotate into the tangent plane
+        }
+        double Fn;
+        Vec3 Ft;
+        model_->force(s, hist, Fn, Ft);
+        history.emplace(c.key, hist);
+        stats_.maxOverlap = std::max(stats_.maxOverlap, -c.gap);
+
+        const Vec3 F = Fn*c.n + Ft;
+        A.contactForce()[c.sa] += F;
+        A.contactTorque()[c.sa] += (c.pA - A.centre(c.sa)).cross(F);
+        if (c.cb >= 0)
+        {
+            Chain& B = chains_[c.cb];
+            B.contactForce()[c.sb] -= F;
+            B.contactTorque()[c.sb] -= (c.pB - B.centre(c.sb)).cross(F);
+        }
+    }
+    history_.swap(history);
+    stats_.nContacts = n;
+}
+
+
+void ChainSystem::computeAccelerations()
+{
+    if (!model_->impulsive()) softContactForces();
+    for (Chain& c : chains_) c.computeAcceleration(p_.gravity);
+}
+
+
+// * * * * * * * * * * * * * * * * * Stepping * * * * * * * * * * * * * * * //
+
+double ChainSystem::substep(double hMax)
+{
+    update();
+    double h = hMax;
+    const bool impulsive = model_->impulsive();
+    const double touch = 1e-6*minDiameter_;
+    bool closureLeft = false;   // a contact closes within h and no cut was made
+
+    if (impulsive && !chains_.empty())
+    {
+        const double gapMax = detectionGap(h);
+        findCandidates(gapMax);
+        narrowPhase(gapMax, contacts_);
+        buildRows(contacts_);
+
+        if (p_.exactImpactTiming && cutsLeft_ > 0)
+        {
+            const int nr = (p_.dim == Dimension::two) ? 2 : 3;
+            double sMin = h;
+            for (Contact& c : contacts_)
+            {
+                if (c.gap <= touch) continue;
+                const double vn = localVelocity(c)(0);
+                ConstRowMap JA(arena_.data() + c.offJA, nr, c.nA);
+                double an = JA.row(0).dot(chains_[c.ca].acceleration());
+                if (c.nB > 0)
+                {
+                    ConstRowMap JB(arena_.data() + c.offJB, nr, c.nB);
+                    an -= JB.row(0).dot(chains_[c.cb].acceleration());
+                }
+                // smallest s > 0 with gap + vn s + an s^2/2 = 0
+                double s = -1;
+                if (std::abs(an) < 1e-300)
+                {
+                    if (vn < 0) s = -c.gap/vn;
+                }
+                else
+                {
+                    const double disc = vn*vn - 2*an*c.gap;
+                    if (disc >= 0)
+                    {
+                        const double sq = std::sqrt(disc);
+                        // numerically stable roots
+                        const double q = -0.5*(vn + (vn >= 0 ? sq : -sq))*2;
+                        const double r1 = q/an;
+                        const double r2 = (q != 0) ? 2*c.gap/q : -1;
+                        for (const double r : {r1, r2})
+                        {
+                            if (r > 0 && (s < 0 || r < s)) s = r;
+                        }
+                    }
+                }
+                if (s > 0 && s < sMin) sMin = s;
+            }
+            if (sMin < h && sMin > 1e-9*h)
+            {
+                h = sMin;
+                --cutsLeft_;
+                stats_.shortened = true;
+            }
+            else if (sMin < h)
+            {
+                closureLeft = true;
+            }
+        }
+        else
+        {
+            closureLeft = true;
+        }
+    }
+
+    // kick
+    for (Chain& c : chains_) c.speedsRef() += 0.5*h*c.acceleration();
+
+    bool pseudo = false;
+    if (impulsive && !contacts_.empty())
+    {
+        // Contacts that touch keep from closing further. Contacts still
+        // open are left to the impact time search, unless it could not
+        // shorten the step: then they may close by their gap at most
+        // (speculative contacts), which prevents tunnelling.
+        std::vector<Contact> active;
+        active.reserve(contacts_.size());
+        for (Contact& c : contacts_)
+        {
+            c.lo = 0;
+            if (c.gap <= touch)
+            {
+                c.target = 0;
+                active.push_back(c);
+            }
+            else if (closureLeft)
+            {
+                c.target = -c.gap/h;
+                active.push_back(c);
+            }
+        }
+        warmStart(active, specCache_);
+        stats_.iterations += solve(active, true);
+        store(active, specCache_);
+
+        // Overlaps are removed by a split impulse: pseudo-velocities that
+        // move the positions apart (at most recoverySpeed) in this drift
+        // and are then forgotten, so they add no kinetic energy
+        std::vector<Contact> pen;
+        for (const Contact& c : active)
+        {
+            if (c.gap < -touch)
+            {
+                pen.push_back(c);
+                Contact& q = pen.back();
+                q.target = std::min(-c.gap/h, p_.contact.recoverySpeed);
+                q.lambda.setZero();
+                q.vWall.setZero();
+            }
+        }
+        if (!pen.empty())
+        {
+            pseudo = true;
+            uSave_.resize(chains_.size());
+            for (size_t k = 0; k < chains_.size(); ++k)
+            {
+                uSave_[k] = chains_[k].speeds();
+                chains_[k].speedsRef().setZero();
+            }
+            stats_.iterations += solve(pen, false);
+            for (size_t k = 0; k < chains_.size(); ++k)
+            {
+                chains_[k].speedsRef().swap(uSave_[k]);     // uSave_ = pseudo
+            }
+        }
+    }
+
+    // drift
+    if (pseudo)
+    {
+        for (size_t k = 0; k < chains_.size(); ++k)
+        {
+            chains_[k].speedsRef() += uSave_[k];
+            chains_[k].drift(h);
+            chains_[k].speedsRef() -= uSave_[k];
+        }
+    }
+    else
+    {
+        for (Chain& c : chains_) c.drift(h);
+    }
+    for (Wall& w : walls_) w.advance(h);
+    if (!walls_.empty()) facesDirty_ = true;
+    t_ += h;
+    stats_.h = h;
+
+    // kick, implicit in the velocity-dependent terms (centripetal,
+    // gyroscopic, joint damping) by fixed-point iteration, which keeps the
+    // scheme second order; contact forces stay at their midpoint value
+    computeAccelerations();
+    uHalf_.resize(chains_.size());
+    for (size_t k = 0; k < chains_.size(); ++k)
+    {
+        uHalf_[k] = chains_[k].speeds();
+        chains_[k].speedsRef() = uHalf_[k] + 0.5*h*chains_[k].acceleration();
+    }
+    for (int it = 0; it < 2; ++it)
+    {
+        for (size_t k = 0; k < chains_.size(); ++k)
+        {
+            chains_[k].recomputeAcceleration(p_.gravity);
+            chains_[k].speedsRef() = uHalf_[k] + 0.5*h*chains_[k].acceleration();
+        }
+    }
+
+    if (impulsive && !chains_.empty())
+    {
+        // impacts at the new configuration: the candidates' margin covers
+        // the drift just made
+        narrowPhase(detectionGap(h), contacts_);
+        std::vector<Contact> touching;
+        touching.reserve(contacts_.size());
+        for (Contact& c : contacts_) c.vn0 = 0;
+        buildRows(contacts_);
+        for (Contact& c : contacts_)
+        {
+            c.vn0 = localVelocity(c)(0);
+            if (c.gap <= touch + std::max(0.0, -c.vn0)*0.01*h) touching.push_back(c);
+        }
+        contacts_.swap(touching);
+
+        for (Contact& c : contacts_) { c.target = 0; c.lo = 0; }
+        warmStart(contacts_, impactCache_);
+        stats_.iterations += solve(contacts_, true);
+
+        // Poisson restitution: P_r = e P_c for real impacts
+        const double e = p_.contact.restitution;
+        int nImp = 0;
+        for (Contact& c : contacts_)
+        {
+            const double Pc = c.lambda(0);
+            if (e > 0 && c.vn0 < -p_.contact.restitutionThreshold && Pc > 0)
+            {
+                const Vec3 d(e*Pc, 0, 0);
+                c.lambda += d;
+                applyImpulse(c, d);
+                ++nImp;
+            }
+            c.lo = c.lambda(0);
+        }
+        if (nImp > 0)
+        {
+            stats_.iterations += solve(contacts_, true);
+            stats_.lastImpactTime = t_;
+        }
+        store(contacts_, impactCache_);
+
+        // the velocity-dependent accelerations follow the impulses
+        if (!contacts_.empty())
+        {
+            for (Chain& c : chains_) c.recomputeAcceleration(p_.gravity);
+        }
+
+        stats_.nImpacts += nImp;
+        stats_.totalImpacts += nImp;
+        stats_.nContacts = int(contacts_.size());
+        stats_.maxOverlap = 0;
+        for (const Contact& c : contacts_) stats_.maxOverlap = std::max(stats_.maxOverlap, -c.gap);
+    }
+    ++stats_.totalSteps;
+    ++stats_.nSubsteps;
+    return h;
+}
+
+
+void ChainSystem::update()
+{
+    if (dirty_)
+    {
+        const double h0 = stats_.h;
+        stats_.h = 0;               // no history increment on a re-evaluation
+        computeAccelerations();
+        stats_.h = h0;
+        dirty_ = false;
+    }
+}
+
+
+double ChainSystem::stepToImpact(double h)
+{
+    cutsLeft_ = std::max(p_.maxImpactCuts, 1);
+    stats_.nImpacts = 0;
+    stats_.iterations = 0;
+    stats_.nSubsteps = 0;
+    stats_.shortened = false;
+    return substep(h);
+}
+
+
+void ChainSystem::step(double h)
+{
+    const double tn = t_ + h;
+    cutsLeft_ = p_.maxImpactCuts;
+    stats_.nImpacts = 0;
+    stats_.iterations = 0;
+    stats_.nSubsteps = 0;
+    stats_.shortened = false;
+    while (tn - t_ > 1e-12*h)
+    {
+        substep(tn - t_);
+    }
+    t_ = tn;
+}
+
+
+void ChainSystem::advance(double dt)
+{
+    dirty_ = true;                       // loads may have changed
+    const double tEnd = t_ + dt;
+    while (tEnd - t_ > 1e-12*dt)
+    {
+        double h = std::min(stableTimeStep(), tEnd - t_);
+        // do not leave a sliver for the last step
+        if (tEnd - t_ - h < 0.01*h) h = tEnd - t_;
+        step(h);
+    }
+    t_ = tEnd;
+}
+
+
+// * * * * * * * * * * * * * * * * Diagnostics * * * * * * * * * * * * * * * //
+
+double ChainSystem::kineticEnergy() const
+{
+    double E = 0;
+    for (const Chain& c : chains_) E += c.kineticEnergy();
+    return E;
+}
+
+
+double ChainSystem::potentialEnergy() const
+{
+    double E = 0;
+    for (const Chain& c : chains_) E += c.potentialEnergy(p_.gravity);
+    return E;
+}
+
+
+Vec3 ChainSystem::linearMomentum() const
+{
+    Vec3 p = Vec3::Zero();
+    for (const Chain& c : chains_) p += c.linearMomentum();
+    return p;
+}
+
+
+double ChainSystem::maxJointError() const
+{
+    double e = 0;
+    for (const Chain& c : chains_) e = std::max(e, c.jointError());
+    return e;
+}
+
+} // namespace chainCore

@@ -1,0 +1,218 @@
+/*---------------------------------------------------------------------------*\
+  chainCore
+
+Class
+    chainCore::ChainSystem
+
+Description
+    Chains, walls, gravity and one contact model, advanced in time.
+
+    Time integration (one step of size h)
+        The velocity Verlet (kick-drift-kick) scheme in the generalized
+        speeds of every chain, which is exact for free flight under
+        constant forces and second order with bounded energy error for
+        pendula and springs:
+            u+ = u + h/2 a(q, u)        kick
+            [impulse model: speculative contact impulses on u+, so that no
+             contact closes further than its gap during the drift]
+            q' = q (+) h u+             drift (exponential map for rotations)
+            u' = u+ + h/2 a(q', u+)     kick
+            [impulse model: impacts at q' with Poisson restitution]
+        With exactImpactTiming, a step is shortened to end at the first
+        time an approaching contact closes (the root of
+        gap + v_n s + a_n s^2/2), so impacts happen at the right time and
+        the free-flight segments before and after are exact: bounce heights
+        follow e^(2n) h0 to round-off. At most maxImpactCuts shortened
+        steps per nominal step keep a dense bed from crawling; impacts
+        beyond that are resolved at the end of the step.
+
+    Time step criterion (stableTimeStep)
+        h = min( maxStep,
+                 motionFraction * d_min / v_max,       (no tunnelling)
+                 springFraction / max(sqrt(k/I), c/I), (joint springs)
+                 softFraction * t_contact )            (soft models)
+        The impulse model has no contact stiffness, hence no contact limit.
+
+    Sub-stepping inside a fluid step
+        advance(Dt) takes as many stable steps as needed to reach t + Dt
+        exactly, with the chains' external forces (the fluid's) held fixed.
+
+\*---------------------------------------------------------------------------*/
+#ifndef chainCore_ChainSystem_H
+#define chainCore_ChainSystem_H
+
+#include "BroadPhase.H"
+#include "Chain.H"
+#include "ContactModel.H"
+#include "Wall.H"
+#include <memory>
+#include <unordered_map>
+#include <vector>
+
+namespace chainCore
+{
+
+struct SystemParameters
+{
+    Dimension dim = Dimension::two;
+    Vec3 gravity = Vec3(0, -9.81, 0);
+    std::string contactModel = "impulse";
+    ContactParameters contact;
+
+    // impulse solver (projected Gauss-Seidel)
+    int maxIterations = 50;
+    double tolerance = 1e-9;            // [m/s] on velocity changes
+    bool exactImpactTiming = true;
+    int maxImpactCuts = 8;
+
+    // time step criterion
+    double maxStep = 1e-4;              // [s]
+    double motionFraction = 0.25;
+    double springFraction = 0.2;
+    double softFraction = 0.05;
+
+    bool selfContact = true;            // non-adjacent segments of one chain
+
+    void check() const;
+};
+
+
+struct StepStatistics
+{
+    // of the last step (summed over its sub-steps)
+    int nContacts = 0;          // touching contacts at the end of the step
+    int nImpacts = 0;           // contacts that restituted
+    int iterations = 0;         // PGS sweeps, all phases
+    int nSubsteps = 0;          // sub-steps (> 1: split at impact times)
+    double maxOverlap = 0;      // deepest overlap at the end of the step [m]
+    double h = 0;               // last sub-step
+    bool shortened = false;     // a sub-step ended at an impact time
+
+    // totals
+    long totalSteps = 0;
+    long totalImpacts = 0;
+    double lastImpactTime = -1;
+};
+
+
+class ChainSystem
+{
+public:
+
+    explicit ChainSystem(const SystemParameters& p);
+
+    int addChain(const Chain& c);
+    int addWall(const Wall& w);
+
+    std::vector<Chain>& chains() { return chains_; }
+    const std::vector<Chain>& chains() const { return chains_; }
+    std::vector<Wall>& walls() { return walls_; }
+    const SystemParameters& parameters() const { return p_; }
+    const ContactModel& contactModel() const { return *model_; }
+    int nSegments() const { return int(owner_.size()); }
+
+    double time() const { return t_; }
+    void setTime(double t) { t_ = t; }
+
+    //- One step of exactly h (internally split at up to maxImpactCuts
+    //  impact times)
+    void step(double h);
+
+    //- One sub-step of at most h that ends at the first impact time if
+    //  one comes sooner; returns the time advanced (single-impact studies)
+    double stepToImpact(double h);
+
+    //- Evaluate mass matrices and accelerations at the current state
+    //  (done by step and advance; call it to read energies before)
+    void update();
+
+    //- Advance exactly by dt with stable sub-steps
+    void advance(double dt);
+
+    //- Documented stable step at the current state
+    double stableTimeStep() const;
+
+    //- Call after changing chains, walls or loads from outside
+    void markDirty() { dirty_ = true; }
+
+    double kineticEnergy() const;
+    double potentialEnergy() const;
+    Vec3 linearMomentum() const;
+    double maxJointError() const;
+
+    const StepStatistics& statistics() const { return stats_; }
+
+
+private:
+
+    struct Candidate { uint32_t a, b; };            // global segment ids
+    struct WallCandidate { uint32_t seg, wall; };
+
+    struct Contact
+    {
+        int ca = 0, sa = 0, cb = -1, sb = 0;   // chain/segment; cb = -1: wall sb
+        int feature = 0;
+        uint64_t key = 0;
+        Vec3 pA = Vec3::Zero(), pB = Vec3::Zero(), n = Vec3::UnitY();
+        Vec3 t1 = Vec3::UnitX(), t2 = Vec3::UnitZ();
+        double gap = 0;
+        // solver rows
+        int nA = 0, nB = 0;
+        size_t offJA = 0, offKA = 0, offJB = 0, offKB = 0;
+        Mat3 W = Mat3::Identity();
+        Vec3 vWall = Vec3::Zero();      // wall velocity, local frame
+        Vec3 lambda = Vec3::Zero();     // accumulated impulse, local frame
+        double target = 0;      // normal velocity target
+        double lo = 0;          // lower bound of the normal impulse
+        double vn0 = 0;         // normal velocity before impulses
+        double an = 0;          // normal relative acceleration
+    };
+
+    //- One sub-step of at most hMax, shortened at an impact; returns h taken
+    double substep(double hMax);
+
+    void indexSegments();
+    void computeAccelerations();
+    void findCandidates(double maxGap);
+    void narrowPhase(double maxGap, std::vector<Contact>& out) const;
+    void buildRows(std::vector<Contact>& cs);
+    Vec3 localVelocity(const Contact& c) const;
+    void applyImpulse(const Contact& c, const Vec3& dLambda);
+    int solve(std::vector<Contact>& cs, bool friction);
+    void warmStart(std::vector<Contact>& cs, const std::unordered_map<uint64_t, Vec3>& cache);
+    void store(const std::vector<Contact>& cs, std::unordered_map<uint64_t, Vec3>& cache) const;
+    void softContactForces();
+    double detectionGap(double h) const;
+    double maxPointSpeed() const;
+
+    SystemParameters p_;
+    std::unique_ptr<ContactModel> model_;
+    std::vector<Chain> chains_;
+    std::vector<Wall> walls_;
+    std::vector<std::pair<int, int>> owner_;    // global segment -> (chain, seg)
+    std::vector<int> chainFirst_;
+
+    double t_ = 0;
+    bool dirty_ = true;
+    bool facesDirty_ = true;
+    int cutsLeft_ = 0;
+
+    BroadPhase grid_;
+    double cellSize_ = 0;
+    double maxExtent_ = 0, minDiameter_ = 0, maxDiameter_ = 0, minMass_ = 0, minRadius_ = 0;
+    std::vector<Vec3> centres_;
+    std::vector<Candidate> candidates_;
+    std::vector<WallCandidate> wallCandidates_;
+    std::vector<int> planes_;
+
+    std::vector<Contact> contacts_;
+    std::vector<VecX> uHalf_, uSave_;
+    std::vector<double> arena_;
+    std::unordered_map<uint64_t, Vec3> specCache_, impactCache_, history_;
+
+    StepStatistics stats_;
+};
+
+} // namespace chainCore
+
+#endif

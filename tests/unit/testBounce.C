@@ -1,0 +1,65 @@
+// VALIDATION.md case 2: a horizontal segment dropped on a floor with
+// restitution e: apex heights e^(2n) h0, total time to rest
+// sqrt(2 h0/g)(1+e)/(1-e) (less the tail below the restitution threshold)
+
+#include "TestHelpers.H"
+#include <vector>
+
+using namespace testing_chain;
+
+TEST(Bounce, ApexHeightsAndTimeToRest)
+{
+    const double g = 9.81, h0 = 0.1, e = 0.5;
+    SystemParameters p = params2D();
+    p.contact.restitution = e;
+    p.contact.friction = 0.3;
+    p.contact.restitutionThreshold = 1e-3;
+    p.maxStep = 1e-4;       // g h/2 = 4.9e-4 m/s stays below the threshold
+    const SegmentProperties s = rod(0.01, 5e-4);
+
+    ChainSystem sys(p);
+    sys.addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
+    Chain c = Chain::uniform(Dimension::two, 1, s);
+    c.setStraight(Vec3(0, h0 + s.radius(), 0), Vec3::UnitX());
+    sys.addChain(c);
+
+    std::vector<double> apex;       // from the state on each ascent
+    bool rising = false;
+    double tRest = -1;
+    while (sys.time() < 2.0)
+    {
+        sys.step(p.maxStep);
+        const Chain& ch = sys.chains()[0];
+        const double vy = ch.velocity(0).y();
+        const double gap = ch.centre(0).y() - s.radius();
+        if (vy > 0 && !rising)
+        {
+            rising = true;
+            apex.push_back(gap + vy*vy/(2*g));   // exact in free flight
+        }
+        if (vy <= 0) rising = false;
+        if (tRest < 0 && std::abs(vy) < 1e-12 && gap < 1e-9 && sys.time() > 0.1)
+        {
+            tRest = sys.time();
+        }
+    }
+    ASSERT_GE(apex.size(), 4u);
+    for (int n = 1; n <= 4; ++n)
+    {
+        const double expected = std::pow(e, 2*n)*h0;
+        EXPECT_NEAR(apex[n - 1]/expected, 1.0, 1e-6) << "bounce " << n;
+    }
+
+    // Time to rest: impacts restitute while the impact speed v1 e^(k-1)
+    // exceeds the threshold; the series truncated there, and its tail
+    const double v1 = std::sqrt(2*g*h0);
+    double T = std::sqrt(2*h0/g);
+    for (int k = 1; v1*std::pow(e, k - 1) > p.contact.restitutionThreshold; ++k)
+    {
+        T += 2*v1*std::pow(e, k)/g;
+    }
+    ASSERT_GT(tRest, 0);
+    EXPECT_NEAR(tRest/T, 1.0, 1e-6);
+    const double Tinf = std::sqrt(2*h0/g)*(1 + e)/(1 - e);
+    EXPECT_LE(std::abs(tRest - Tinf), 2*p.contact.restitutionThreshold/(g*(1 - e)) + 1e-9);
+}

@@ -1,0 +1,65 @@
+// A dense resting bed (impulse model) neither sinks nor jitters: after
+// settling, its height stays put, its kinetic energy is that of rest, and
+// overlaps stay a small fraction of the fibre diameter
+
+#include "TestHelpers.H"
+#include <random>
+
+using namespace testing_chain;
+
+TEST(Pile, DenseBedRestsWithoutSinkingOrJitter)
+{
+    SystemParameters p = params2D();
+    p.contact.restitution = 0.4;
+    p.contact.friction = 0.5;
+    p.maxStep = 1e-4;
+    p.maxIterations = 30;
+    ChainSystem sys(p);
+    const double W = 0.06;
+    sys.addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
+    sys.addWall(Wall::plane(Vec3(-W/2, 0, 0), Vec3::UnitX()));
+    sys.addWall(Wall::plane(Vec3(W/2, 0, 0), -Vec3::UnitX()));
+
+    const SegmentProperties s = rod(0.004, 8e-4);
+    std::mt19937 rng(2);
+    std::uniform_real_distribution<double> U(-1, 1);
+    int n = 0;
+    for (int row = 0; row < 12; ++row)
+    {
+        for (int col = 0; col < 4; ++col, ++n)
+        {
+            Chain c = Chain::uniform(Dimension::two, 3, s);
+            const Vec3 start(-W/2 + 0.002 + col*0.0145, 0.003 + row*0.004, 0);
+            c.setAxes(start, {Vec3(1, 0.1*U(rng), 0), Vec3(1, 0.1*U(rng), 0), Vec3(1, 0.1*U(rng), 0)});
+            c.setAllJoints({1e-6, 1e-9});
+            sys.addChain(c);
+        }
+    }
+    auto meanHeight = [&]()
+    {
+        double y = 0;
+        int k = 0;
+        for (const Chain& c : sys.chains())
+            for (int i = 0; i < c.nSegments(); ++i) { y += c.centre(i).y(); ++k; }
+        return y/k;
+    };
+    sys.advance(1.0);
+    const double y1 = meanHeight();
+    double worstOverlap = 0, worstKE = 0;
+    for (int k = 0; k < 5; ++k)
+    {
+        sys.advance(0.1);
+        worstOverlap = std::max(worstOverlap, sys.statistics().maxOverlap);
+        worstKE = std::max(worstKE, sys.kineticEnergy());
+    }
+    const double y2 = meanHeight();
+    double mass = 0;
+    for (const Chain& c : sys.chains()) mass += c.mass();
+    EXPECT_TRUE(allFinite(sys));
+    EXPECT_LT(std::abs(y2 - y1), 0.01*s.diameter) << "the bed sinks or rises";
+    EXPECT_LT(worstOverlap, 0.05*s.diameter);
+    // jitter: kinetic energy per unit mass far below g d (a fall of one
+    // diameter), i.e. speeds well under a mm/s
+    EXPECT_LT(worstKE/mass, 1e-6*9.81*s.diameter);
+    for (const Chain& c : sys.chains()) EXPECT_GT(c.centre(0).y(), 0.0);
+}
