@@ -263,6 +263,7 @@ void ChainSystem::narrowPhase(double maxGap, std::vector<Contact>& out) const
             c.pA = 0.5*((gc[k].pA - rA*c.n) + (gc[k].pB + rB*c.n));
             c.pB = c.pA;
             c.gap = gc[k].gap;
+            c.weight = 1.0/n;
             out.push_back(c);
         }
     }
@@ -287,6 +288,7 @@ void ChainSystem::narrowPhase(double maxGap, std::vector<Contact>& out) const
             c.pA = gc[k].pA - rA*c.n;
             c.pB = gc[k].pB;
             c.gap = gc[k].gap;
+            c.weight = 1.0/n;
             out.push_back(c);
         }
     }
@@ -378,30 +380,58 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
 }
 
 
+// The two functions below are the solver's inner loop: plain loops over
+// the arena (column-major J: nr x n, K: n x nr), no temporaries
 Vec3 ChainSystem::localVelocity(const Contact& c) const
 {
     const int nr = (p_.dim == Dimension::two) ? 2 : 3;
-    Vec3 v = Vec3::Zero();
-    ConstRowMap JA(arena_.data() + c.offJA, nr, c.nA);
-    v.head(nr) = JA*chains_[c.ca].speeds();
+    double v[3] = {0, 0, 0};
+    {
+        const double* J = arena_.data() + c.offJA;
+        const double* u = chains_[c.ca].speeds().data();
+        for (int j = 0; j < c.nA; ++j)
+        {
+            const double uj = u[j];
+            for (int k = 0; k < nr; ++k) v[k] += J[k + nr*j]*uj;
+        }
+    }
     if (c.nB > 0)
     {
-        ConstRowMap JB(arena_.data() + c.offJB, nr, c.nB);
-        v.head(nr) -= JB*chains_[c.cb].speeds();
+        const double* J = arena_.data() + c.offJB;
+        const double* u = chains_[c.cb].speeds().data();
+        for (int j = 0; j < c.nB; ++j)
+        {
+            const double uj = u[j];
+            for (int k = 0; k < nr; ++k) v[k] -= J[k + nr*j]*uj;
+        }
     }
-    return v - c.vWall;
+    return Vec3(v[0], v[1], v[2]) - c.vWall;
 }
 
 
 void ChainSystem::applyImpulse(const Contact& c, const Vec3& d)
 {
     const int nr = (p_.dim == Dimension::two) ? 2 : 3;
-    ConstRowMap KA(arena_.data() + c.offKA, c.nA, nr);
-    chains_[c.ca].speedsRef() += KA*d.head(nr);
+    {
+        const double* K = arena_.data() + c.offKA;
+        double* u = chains_[c.ca].speedsRef().data();
+        for (int k = 0; k < nr; ++k)
+        {
+            const double dk = d(k);
+            if (dk == 0) continue;
+            for (int j = 0; j < c.nA; ++j) u[j] += K[j + c.nA*k]*dk;
+        }
+    }
     if (c.nB > 0)
     {
-        ConstRowMap KB(arena_.data() + c.offKB, c.nB, nr);
-        chains_[c.cb].speedsRef() -= KB*d.head(nr);
+        const double* K = arena_.data() + c.offKB;
+        double* u = chains_[c.cb].speedsRef().data();
+        for (int k = 0; k < nr; ++k)
+        {
+            const double dk = d(k);
+            if (dk == 0) continue;
+            for (int j = 0; j < c.nB; ++j) u[j] -= K[j + c.nB*k]*dk;
+        }
     }
 }
 
@@ -544,7 +574,8 @@ void ChainSystem::softContactForces()
         history.emplace(c.key, hist);
         stats_.maxOverlap = std::max(stats_.maxOverlap, -c.gap);
 
-        const Vec3 F = Fn*c.n + Ft;
+        // a line contact resolved at n points shares one contact's force
+        const Vec3 F = c.weight*(Fn*c.n + Ft);
         A.contactForce()[c.sa] += F;
         A.contactTorque()[c.sa] += (c.pA - A.centre(c.sa)).cross(F);
         if (c.cb >= 0)
@@ -573,7 +604,17 @@ double ChainSystem::substep(double hMax)
     update();
     double h = hMax;
     const bool impulsive = model_->impulsive();
+    // touch: impacts land within it (exact timing). A contact within the
+    // envelope slop that approaches slower than the restitution threshold
+    // is resting: held at velocity level, never bounced, never a reason to
+    // cut the step, so a bed at rest holds still from step to step
     const double touch = 1e-6*minDiameter_;
+    const double slop = 1e-3*minDiameter_;
+    const double vRest = p_.contact.restitutionThreshold;
+    auto resting = [&](double gap, double vn)
+    {
+        return gap <= touch || (gap <= slop && vn > -vRest);
+    };
     bool closureLeft = false;   // a contact closes within h and no cut was made
 
     if (impulsive && !chains_.empty())
@@ -589,8 +630,8 @@ double ChainSystem::substep(double hMax)
             double sMin = h;
             for (Contact& c : contacts_)
             {
-                if (c.gap <= touch) continue;
                 const double vn = localVelocity(c)(0);
+                if (resting(c.gap, vn)) continue;
                 ConstRowMap JA(arena_.data() + c.offJA, nr, c.nA);
                 double an = JA.row(0).dot(chains_[c.ca].acceleration());
                 if (c.nB > 0)
@@ -654,9 +695,9 @@ double ChainSystem::substep(double hMax)
         for (Contact& c : contacts_)
         {
             c.lo = 0;
-            if (c.gap <= touch)
+            if (resting(c.gap, localVelocity(c)(0)))
             {
-                c.target = 0;
+                c.target = (c.gap > 0) ? -c.gap/h : 0.0;
                 active.push_back(c);
             }
             else if (closureLeft)
@@ -751,7 +792,8 @@ double ChainSystem::substep(double hMax)
         for (Contact& c : contacts_)
         {
             c.vn0 = localVelocity(c)(0);
-            if (c.gap <= touch + std::max(0.0, -c.vn0)*0.01*h) touching.push_back(c);
+            const bool impact = c.gap <= touch + std::max(0.0, -c.vn0)*0.01*h;
+            if (impact || resting(c.gap, c.vn0)) touching.push_back(c);
         }
         contacts_.swap(touching);
 
@@ -765,7 +807,7 @@ double ChainSystem::substep(double hMax)
         for (Contact& c : contacts_)
         {
             const double Pc = c.lambda(0);
-            if (e > 0 && c.vn0 < -p_.contact.restitutionThreshold && Pc > 0)
+            if (e > 0 && c.vn0 < -vRest && Pc > 0)
             {
                 const Vec3 d(e*Pc, 0, 0);
                 c.lambda += d;

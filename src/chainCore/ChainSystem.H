@@ -61,7 +61,7 @@ struct SystemParameters
 
     // impulse solver (projected Gauss-Seidel)
     int maxIterations = 50;
-    double tolerance = 1e-9;            // [m/s] on velocity changes
+    double tolerance = 1e-6;            // [m/s] on velocity changes
     bool exactImpactTiming = true;
     int maxImpactCuts = 8;
 
@@ -156,6 +156,7 @@ private:
         Vec3 pA = Vec3::Zero(), pB = Vec3::Zero(), n = Vec3::UnitY();
         Vec3 t1 = Vec3::UnitX(), t2 = Vec3::UnitZ();
         double gap = 0;
+        double weight = 1;      // 1/n of a pair touching at n points (soft models)
         // solver rows
         int nA = 0, nB = 0;
         size_t offJA = 0, offKA = 0, offJB = 0, offKB = 0;

@@ -13,8 +13,13 @@ TEST(Bounce, ApexHeightsAndTimeToRest)
     SystemParameters p = params2D();
     p.contact.restitution = e;
     p.contact.friction = 0.3;
-    p.contact.restitutionThreshold = 1e-3;
-    p.maxStep = 1e-4;       // g h/2 = 4.9e-4 m/s stays below the threshold
+    // Impacts slower than the threshold do not restitute. It is chosen so
+    // that the last restituted flight still rises well above the resting
+    // envelope (1e-3 d): the impacts are all located exactly in time
+    p.contact.restitutionThreshold = 1e-2;
+    p.maxStep = 1e-4;
+    p.tolerance = 1e-14;
+    p.maxIterations = 200;
     const SegmentProperties s = rod(0.01, 5e-4);
 
     ChainSystem sys(p);
@@ -58,8 +63,15 @@ TEST(Bounce, ApexHeightsAndTimeToRest)
     {
         T += 2*v1*std::pow(e, k)/g;
     }
+    // The final, inelastic landing: inside the resting envelope (1e-3 d)
+    // the fibre is held at the end of every step, so it crosses the
+    // envelope at the half-step gravity speed g h/2; rest is seen at the
+    // end of a step. Tolerance: 2 steps plus that crossing time.
+    const double envelope = 1e-3*s.diameter;
+    const double crossing = envelope/(0.5*g*p.maxStep);
     ASSERT_GT(tRest, 0);
-    EXPECT_NEAR(tRest/T, 1.0, 1e-6);
+    EXPECT_NEAR(tRest, T, 2*p.maxStep + crossing);
+    // and the truncated series is the closed form less its tail
     const double Tinf = std::sqrt(2*h0/g)*(1 + e)/(1 - e);
-    EXPECT_LE(std::abs(tRest - Tinf), 2*p.contact.restitutionThreshold/(g*(1 - e)) + 1e-9);
+    EXPECT_LE(std::abs(tRest - Tinf), 2*p.contact.restitutionThreshold/(g*(1 - e)) + 2*p.maxStep + crossing);
 }

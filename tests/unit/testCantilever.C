@@ -5,6 +5,7 @@
 // joint angle, so the tolerance is a few theta^2.
 
 #include "TestHelpers.H"
+#include <vector>
 
 using namespace testing_chain;
 
@@ -29,7 +30,9 @@ TEST(Cantilever, TipDeflectionWithJointStiffness)
         ch.externalTorque()[N - 1] = (0.5*l*Vec3::UnitX()).cross(Fv);
         sys.addChain(ch);
 
-        for (int it = 0; it < 20000; ++it)
+        const double Fdelta = F*F*l*l*N*N*N/k;     // strain energy scale
+        // 1 s: the slowest mode (damping ratio ~0.3, ~100 rad/s) decays e^-30
+        for (int it = 0; it < 100000; ++it)
         {
             // keep the tip moment consistent with the deformed geometry
             Chain& cc = sys.chains()[0];
@@ -39,7 +42,28 @@ TEST(Cantilever, TipDeflectionWithJointStiffness)
         }
         const double delta = -sys.chains()[0].end().y();
         const double expected = F*l*l*N*(N + 1)*(2*N + 1)/(6*k);
-        EXPECT_NEAR(delta/expected, 1.0, 10*rootAngle*rootAngle + 1e-6) << "N = " << N;
-        EXPECT_LT(sys.kineticEnergy(), 1e-30) << "not at rest";
+
+        // The exact (geometrically nonlinear) equilibrium for this dead
+        // load: k theta_j = F sum_{i>=j} l cos(Theta_i), Theta_i = sum_{m<=i} theta_m
+        std::vector<double> th(N, 0.0), Th(N);
+        for (int it = 0; it < 100; ++it)
+        {
+            double acc = 0;
+            for (int i = 0; i < N; ++i) { acc += th[i]; Th[i] = acc; }
+            for (int j = 0; j < N; ++j)
+            {
+                double arm = 0;
+                for (int i = j; i < N; ++i) arm += l*std::cos(Th[i]);
+                th[j] = F*arm/k;
+            }
+        }
+        double exact = 0, acc = 0;
+        for (int i = 0; i < N; ++i) { acc += th[i]; exact += l*std::sin(acc); }
+        const double tipAngle = acc;
+
+        EXPECT_NEAR(delta/exact, 1.0, 1e-6) << "N = " << N;
+        // the linear formula holds to O(tip angle^2)
+        EXPECT_NEAR(delta/expected, 1.0, tipAngle*tipAngle) << "N = " << N;
+        EXPECT_LT(sys.kineticEnergy(), 1e-16*Fdelta) << "not at rest";
     }
 }

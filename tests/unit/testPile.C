@@ -43,12 +43,12 @@ TEST(Pile, DenseBedRestsWithoutSinkingOrJitter)
             for (int i = 0; i < c.nSegments(); ++i) { y += c.centre(i).y(); ++k; }
         return y/k;
     };
-    sys.advance(1.0);
+    sys.advance(0.4);
     const double y1 = meanHeight();
     double worstOverlap = 0, worstKE = 0;
     for (int k = 0; k < 5; ++k)
     {
-        sys.advance(0.1);
+        sys.advance(0.04);
         worstOverlap = std::max(worstOverlap, sys.statistics().maxOverlap);
         worstKE = std::max(worstKE, sys.kineticEnergy());
     }

@@ -59,13 +59,35 @@ TEST(SoftContact, LinearSpringDashpotRestitutionAndContactTime)
         cp.stiffness = 200;
         const double v0 = 0.5;
         const HeadOn r = headOn("linearSpringDashpot", cp, v0);
-        // the no-tension cut-off ends the contact slightly early: the
-        // rebound speed is then within a few % of e v0 for these damping ratios
-        EXPECT_NEAR(r.vAfter/(e*v0), 1.0, 0.05) << "e = " << e;
         const double m = rod(0.01, 5e-4).mass(), mEff = m/2;
         const double z = -std::log(e)/std::sqrt(pi*pi + std::log(e)*std::log(e));
-        const double tc = pi/(std::sqrt(cp.stiffness/mEff)*std::sqrt(1 - z*z));
-        EXPECT_NEAR(r.contactTime/tc, 1.0, e > 0.8 ? 0.02 : 0.15);
+        const double w0 = std::sqrt(cp.stiffness/mEff);
+        const double tc = pi/(w0*std::sqrt(1 - z*z));
+        // Reference: the 1-DOF oscillator m x'' = -max(0, k x + c x') for the
+        // overlap x, integrated here with RK4 at 1e5 steps per contact; the
+        // no-tension cut-off makes the rebound a little faster than e v0
+        double x = 0, v = 2*v0, t = 0;
+        const double dt = tc/1e5, c = 2*z*std::sqrt(mEff*cp.stiffness);
+        auto acc = [&](double xx, double vv)
+        {
+            return -std::max(0.0, cp.stiffness*xx + c*vv)/mEff;
+        };
+        do
+        {
+            const double k1x = v, k1v = acc(x, v);
+            const double k2x = v + 0.5*dt*k1v, k2v = acc(x + 0.5*dt*k1x, v + 0.5*dt*k1v);
+            const double k3x = v + 0.5*dt*k2v, k3v = acc(x + 0.5*dt*k2x, v + 0.5*dt*k2v);
+            const double k4x = v + dt*k3v, k4v = acc(x + dt*k3x, v + dt*k3v);
+            x += dt/6*(k1x + 2*k2x + 2*k3x + k4x);
+            v += dt/6*(k1v + 2*k2v + 2*k3v + k4v);
+            t += dt;
+        } while (x > 0);
+        const double eCut = -v/(2*v0);
+        EXPECT_NEAR(eCut/e, 1.0, 0.15) << "the cut-off effect is a modest one";
+        // the simulation steps at t_c/100: first-order contact-event error
+        EXPECT_NEAR(r.vAfter/(eCut*v0), 1.0, 0.02) << "e = " << e;
+        EXPECT_NEAR(r.contactTime/t, 1.0, 0.02) << "e = " << e;
+        (void)tc;
     }
 }
 
