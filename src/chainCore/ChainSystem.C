@@ -440,12 +440,25 @@ int ChainSystem::solve(std::vector<Contact>& cs, bool friction)
 {
     const bool two = (p_.dim == Dimension::two);
     const double mu = p_.contact.friction;
+    // Sweeps alternate direction (symmetric Gauss-Seidel) over contacts
+    // ordered by height against gravity: support propagates up and load
+    // down a stack in one forward-backward pair
+    const Vec3 up = p_.gravity.norm() > 0 ? Vec3(-p_.gravity.normalized()) : Vec3::UnitY();
+    order_.resize(cs.size());
+    {
+        std::vector<std::pair<double, uint32_t>> h(cs.size());
+        for (size_t k = 0; k < cs.size(); ++k) h[k] = {cs[k].pA.dot(up), uint32_t(k)};
+        std::sort(h.begin(), h.end());
+        for (size_t k = 0; k < cs.size(); ++k) order_[k] = h[k].second;
+    }
+    const size_t nc = cs.size();
     int it = 0;
     for (; it < p_.maxIterations; ++it)
     {
         double maxdv = 0;
-        for (Contact& c : cs)
+        for (size_t kk = 0; kk < nc; ++kk)
         {
+            Contact& c = cs[order_[(it % 2 == 0) ? kk : nc - 1 - kk]];
             const Vec3 v = localVelocity(c);
             Vec3 d = Vec3::Zero();
             const double ln = std::max(c.lo, c.lambda(0) - (v(0) - c.target)/c.W(0, 0));
@@ -716,11 +729,11 @@ double ChainSystem::substep(double hMax)
         std::vector<Contact> pen;
         for (const Contact& c : active)
         {
-            if (c.gap < -touch)
+            if (c.gap < -slop)
             {
                 pen.push_back(c);
                 Contact& q = pen.back();
-                q.target = std::min(-c.gap/h, p_.contact.recoverySpeed);
+                q.target = std::min(-(c.gap + slop)/h, p_.contact.recoverySpeed);
                 q.lambda.setZero();
                 q.vWall.setZero();
             }

@@ -208,6 +208,7 @@ private:
 
     std::vector<Contact> contacts_;
     std::vector<VecX> uHalf_, uSave_;
+    std::vector<uint32_t> order_;
     std::vector<double> arena_;
     std::unordered_map<uint64_t, Vec3> specCache_, impactCache_, history_;
 

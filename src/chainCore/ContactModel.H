@@ -17,8 +17,9 @@ Description
         joints' reactions are part of each chain's mass matrix, so a
         contact feels the whole fibre it belongs to. Impacts slower than
         restitutionThreshold are perfectly inelastic, so a resting bed
-        neither bounces nor jitters; an overlap is removed at no more than
-        recoverySpeed.
+        neither bounces nor jitters (default 0.01 m/s: a rebound below it
+        would rise 5 um); overlaps deeper than 1e-3 d are removed by a split
+        impulse at no more than recoverySpeed.
 
     linearSpringDashpot
         Cundall & Strack (1979): F_n = k_n delta + c_n v_n with
@@ -56,7 +57,7 @@ struct ContactParameters
     double friction = 0.5;
 
     // impulse
-    double restitutionThreshold = 1e-3;   // [m/s]
+    double restitutionThreshold = 1e-2;   // [m/s]
     double recoverySpeed = 0.01;          // [m/s]
 
     // linearSpringDashpot
