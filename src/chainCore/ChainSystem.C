@@ -49,7 +49,7 @@ int ChainSystem::addChain(const Chain& c)
     }
     c.check();
     chains_.push_back(c);
-    indexSegments();
+    indexDirty_ = true;
     dirty_ = true;
     return int(chains_.size()) - 1;
 }
@@ -124,8 +124,9 @@ double ChainSystem::maxPointSpeed() const
 }
 
 
-double ChainSystem::stableTimeStep() const
+double ChainSystem::stableTimeStep()
 {
+    update();
     double h = p_.maxStep;
     if (chains_.empty()) return h;
     const double v = maxPointSpeed();
@@ -149,10 +150,10 @@ double ChainSystem::stableTimeStep() const
 }
 
 
-double ChainSystem::detectionGap(double h) const
+double ChainSystem::detectionGap(double h, double vMax) const
 {
     const double g = p_.gravity.norm();
-    const double gap = 2*maxPointSpeed()*h + g*h*h + 0.1*minDiameter_;
+    const double gap = 2*vMax*h + g*h*h + 0.1*minDiameter_;
     return std::min(gap, cellSize_ - maxExtent_);
 }
 
@@ -632,7 +633,8 @@ double ChainSystem::substep(double hMax)
 
     if (impulsive && !chains_.empty())
     {
-        const double gapMax = detectionGap(h);
+        vMaxStep_ = maxPointSpeed();
+        const double gapMax = detectionGap(h, vMaxStep_);
         findCandidates(gapMax);
         narrowPhase(gapMax, contacts_);
         buildRows(contacts_);
@@ -784,20 +786,18 @@ double ChainSystem::substep(double hMax)
         uHalf_[k] = chains_[k].speeds();
         chains_[k].speedsRef() = uHalf_[k] + 0.5*h*chains_[k].acceleration();
     }
-    for (int it = 0; it < 2; ++it)
+    // one fixed-point iteration keeps the local error O(h^3)
+    for (size_t k = 0; k < chains_.size(); ++k)
     {
-        for (size_t k = 0; k < chains_.size(); ++k)
-        {
-            chains_[k].recomputeAcceleration(p_.gravity);
-            chains_[k].speedsRef() = uHalf_[k] + 0.5*h*chains_[k].acceleration();
-        }
+        chains_[k].recomputeAcceleration(p_.gravity);
+        chains_[k].speedsRef() = uHalf_[k] + 0.5*h*chains_[k].acceleration();
     }
 
     if (impulsive && !chains_.empty())
     {
         // impacts at the new configuration: the candidates' margin covers
         // the drift just made
-        narrowPhase(detectionGap(h), contacts_);
+        narrowPhase(detectionGap(h, vMaxStep_), contacts_);
         std::vector<Contact> touching;
         touching.reserve(contacts_.size());
         for (Contact& c : contacts_) c.vn0 = 0;
@@ -856,6 +856,11 @@ double ChainSystem::substep(double hMax)
 
 void ChainSystem::update()
 {
+    if (indexDirty_)
+    {
+        indexSegments();
+        indexDirty_ = false;
+    }
     if (dirty_)
     {
         const double h0 = stats_.h;

@@ -109,7 +109,12 @@ public:
     std::vector<Wall>& walls() { return walls_; }
     const SystemParameters& parameters() const { return p_; }
     const ContactModel& contactModel() const { return *model_; }
-    int nSegments() const { return int(owner_.size()); }
+    int nSegments() const
+    {
+        int n = 0;
+        for (const Chain& c : chains_) n += c.nSegments();
+        return n;
+    }
 
     double time() const { return t_; }
     void setTime(double t) { t_ = t; }
@@ -130,7 +135,7 @@ public:
     void advance(double dt);
 
     //- Documented stable step at the current state
-    double stableTimeStep() const;
+    double stableTimeStep();
 
     //- Call after changing chains, walls or loads from outside
     void markDirty() { dirty_ = true; }
@@ -183,7 +188,7 @@ private:
     void warmStart(std::vector<Contact>& cs, const std::unordered_map<uint64_t, Vec3>& cache);
     void store(const std::vector<Contact>& cs, std::unordered_map<uint64_t, Vec3>& cache) const;
     void softContactForces();
-    double detectionGap(double h) const;
+    double detectionGap(double h, double vMax) const;
     double maxPointSpeed() const;
 
     SystemParameters p_;
@@ -195,6 +200,8 @@ private:
 
     double t_ = 0;
     bool dirty_ = true;
+    bool indexDirty_ = true;
+    double vMaxStep_ = 0;
     bool facesDirty_ = true;
     int cutsLeft_ = 0;
 
