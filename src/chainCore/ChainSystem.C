@@ -701,10 +701,13 @@ double ChainSystem::substep(double hMax)
     bool pseudo = false;
     if (impulsive && !contacts_.empty())
     {
-        // Contacts that touch keep from closing further. Contacts still
-        // open are left to the impact time search, unless it could not
-        // shorten the step: then they may close by their gap at most
-        // (speculative contacts), which prevents tunnelling.
+        // Resting contacts keep from closing further. Open contacts are
+        // left to the impact time search or, when the step was not cut at
+        // them, let through to be restituted at the end of the step (Moreau
+        // time stepping), unless they would end deeper than a quarter
+        // radius: those may close by their gap at most (speculative
+        // contacts, inelastic), which prevents tunnelling.
+        const double deep = 0.125*minDiameter_;
         std::vector<Contact> active;
         active.reserve(contacts_.size());
         for (Contact& c : contacts_)
@@ -715,7 +718,7 @@ double ChainSystem::substep(double hMax)
                 c.target = (c.gap > 0) ? -c.gap/h : 0.0;
                 active.push_back(c);
             }
-            else if (closureLeft)
+            else if (closureLeft && -(c.gap + h*localVelocity(c)(0)) > deep)
             {
                 c.target = -c.gap/h;
                 active.push_back(c);

@@ -18,7 +18,10 @@ Description
             q' = q (+) h u+             drift (exponential map for rotations)
             u' = u+ + h/2 a(q', u+)     kick
             [impulse model: impacts at q' with Poisson restitution]
-        With exactImpactTiming, a step is shortened to end at the first
+        Impacts happen by default at the end of the step in which they
+        close (Moreau time stepping: restitution from the exact pre-impact
+        velocity, the small overlap removed by the split impulse). With
+        exactImpactTiming, a step is shortened to end at the first
         time an approaching contact closes (the root of
         gap + v_n s + a_n s^2/2), so impacts happen at the right time and
         the free-flight segments before and after are exact: bounce heights
@@ -62,7 +65,7 @@ struct SystemParameters
     // impulse solver (projected Gauss-Seidel)
     int maxIterations = 50;
     double tolerance = 1e-6;            // [m/s] on velocity changes
-    bool exactImpactTiming = true;
+    bool exactImpactTiming = false;     // true: split steps at impact times
     int maxImpactCuts = 8;
 
     // time step criterion

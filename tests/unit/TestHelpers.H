@@ -25,6 +25,7 @@ inline SystemParameters params2D(const std::string& model = "impulse")
     p.dim = Dimension::two;
     p.gravity = Vec3(0, -9.81, 0);
     p.contactModel = model;
+    p.exactImpactTiming = true;     // the analytic references need exact impact times
     return p;
 }
 

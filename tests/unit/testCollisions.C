@@ -33,6 +33,7 @@ Outcome firstImpact(Dimension dim, double e, double mu, unsigned seed, bool wall
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> U(-1, 1);
     SystemParameters p;
+    p.exactImpactTiming = true;
     p.dim = dim;
     p.gravity.setZero();
     p.contact.restitution = e;
