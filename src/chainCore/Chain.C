@@ -27,7 +27,7 @@ Chain::Chain
     joints_.assign(std::max(N - 1, 0), JointProperties());
     nT_ = (root_ == RootCondition::free) ? int(dim_) : 0;
     nR_ = (dim_ == Dimension::two) ? 1 : 3;
-    nDofs_ = nT_ + nR_*N;
+    resize();
     mass_ = 0;
     for (const auto& s : seg_) mass_ += s.mass();
 
@@ -35,16 +35,31 @@ Chain::Chain
     b_.assign(N, Vec3::Zero());
     t_.assign(N, Vec3::UnitX());
     c_.assign(N, Vec3::Zero());
-    Gc_.assign(N, Mat3X::Zero(3, nDofs_));
-    u_ = VecX::Zero(nDofs_);
-    a_ = VecX::Zero(nDofs_);
-    Q_ = VecX::Zero(nDofs_);
-    M_ = MatX::Zero(nDofs_, nDofs_);
     Fext_.assign(N, Vec3::Zero());
     Text_.assign(N, Vec3::Zero());
     Fcon_.assign(N, Vec3::Zero());
     Tcon_.assign(N, Vec3::Zero());
     updateKinematics();
+}
+
+
+void Chain::resize()
+{
+    const int N = nSegments();
+    nDofs_ = nT_ + nR_*(rigid_ ? 1 : N);
+    Gc_.assign(N, Mat3X::Zero(3, nDofs_));
+    u_ = VecX::Zero(nDofs_);
+    a_ = VecX::Zero(nDofs_);
+    Q_ = VecX::Zero(nDofs_);
+    M_ = MatX::Zero(nDofs_, nDofs_);
+}
+
+
+void Chain::setRigid(bool rigid)
+{
+    if (rigid == rigid_) return;
+    rigid_ = rigid;
+    resize();
 }
 
 
@@ -137,8 +152,8 @@ void Chain::setRigidVelocity(const Vec3& v, const Vec3& omega)
     for (int k = 0; k < nT_; ++k) u_(k) = vv(k);
     for (int j = 0; j < nSegments(); ++j)
     {
-        if (nR_ == 1) u_(nT_ + j) = w.z();
-        else u_.segment<3>(nT_ + 3*j) = w;
+        if (nR_ == 1) u_(rotCol(j)) = w.z();
+        else u_.segment<3>(rotCol(j)) = w;
     }
 }
 
@@ -216,8 +231,8 @@ Vec3 Chain::v0() const
 
 Vec3 Chain::omegaFromSpeeds(const VecX& u, int j) const
 {
-    if (nR_ == 1) return Vec3(0, 0, u(nT_ + j));
-    return u.segment<3>(nT_ + 3*j);
+    if (nR_ == 1) return Vec3(0, 0, u(rotCol(j)));
+    return u.segment<3>(rotCol(j));
 }
 
 
@@ -285,12 +300,12 @@ void Chain::pointJacobian(int i, const Vec3& p, Mat3X& G) const
         const Vec3 a = lever(i, j, p);
         if (nR_ == 1)
         {
-            G(0, nT_ + j) = -a.y();
-            G(1, nT_ + j) = a.x();
+            G(0, rotCol(j)) -= a.y();
+            G(1, rotCol(j)) += a.x();
         }
         else
         {
-            G.block<3, 3>(0, nT_ + 3*j) = -skew(a);
+            G.block<3, 3>(0, rotCol(j)) -= skew(a);
         }
     }
 }
@@ -309,12 +324,12 @@ void Chain::updateMass()
         const double It = seg_[i].inertiaTransverse();
         if (nR_ == 1)
         {
-            M_(nT_ + i, nT_ + i) += It;
+            M_(rotCol(i), rotCol(i)) += It;
         }
         else
         {
             const double Ia = seg_[i].inertiaAxial();
-            M_.block<3, 3>(nT_ + 3*i, nT_ + 3*i) +=
+            M_.block<3, 3>(rotCol(i), rotCol(i)) +=
                 It*Mat3::Identity() + (Ia - It)*t_[i]*t_[i].transpose();
         }
     }
@@ -345,15 +360,25 @@ void Chain::addSpringTorques(std::vector<Vec3>& T) const
         const JointProperties& jp = joints_[j];
         if (jp.stiffness == 0 && jp.damping == 0) continue;
         const double th = bend(t_[j], t_[j + 1], n);
-        const Vec3 tau =
-            -jp.stiffness*th*n - jp.damping*(omegaOf(j + 1) - omegaOf(j));
+        // damping acts on the bending angle only, about the bending normal,
+        // which is perpendicular to both axes: it never drives the twist
+        // about a segment's own axis (axial inertia m d^2/8, no spring)
+        Vec3 dw = omegaOf(j + 1) - omegaOf(j);
+        if (dim_ == Dimension::three)
+        {
+            if (n.squaredNorm() > 0 && std::abs(th) > 1e-8) dw = dw.dot(n)*n;
+            else dw -= dw.dot(t_[j])*t_[j];
+        }
+        const Vec3 tau = -jp.stiffness*th*n - jp.damping*dw;
         T[j + 1] += tau;
         T[j] -= tau;
     }
     if (root_ == RootCondition::clamped)
     {
         const double th = bend(rootDirection_, t_[0], n);
-        T[0] += -rootSpring_.stiffness*th*n - rootSpring_.damping*omegaOf(0);
+        Vec3 w0 = omegaOf(0);
+        if (dim_ == Dimension::three) w0 -= w0.dot(t_[0])*t_[0];
+        T[0] += -rootSpring_.stiffness*th*n - rootSpring_.damping*w0;
     }
 }
 
@@ -394,14 +419,14 @@ void Chain::recomputeAcceleration(const Vec3& g)
 
         if (nR_ == 1)
         {
-            Q_(nT_ + i) += T[i].z();
+            Q_(rotCol(i)) += T[i].z();
         }
         else
         {
             const double It = seg_[i].inertiaTransverse();
             const double Ia = seg_[i].inertiaAxial();
             const Vec3 Iw = It*w[i] + (Ia - It)*t_[i].dot(w[i])*t_[i];
-            Q_.segment<3>(nT_ + 3*i) += T[i] - w[i].cross(Iw);
+            Q_.segment<3>(rotCol(i)) += T[i] - w[i].cross(Iw);
         }
     }
     a_ = ldlt_.solve(Q_);

@@ -40,7 +40,8 @@ Description
 
     Joint bending springs and dampers (optional, per joint) act on the
     angle between adjacent axes; with all stiffnesses zero the fibre is
-    freely jointed; rigid() makes every joint very stiff.
+    freely jointed; setRigid(true) is the rigid limit: the joints lock and
+    the fibre moves as one rigid body of its current shape.
 
 \*---------------------------------------------------------------------------*/
 #ifndef chainCore_Chain_H
@@ -104,6 +105,12 @@ public:
         void setJoint(int j, const JointProperties& jp);
         void setAllJoints(const JointProperties& jp);
         const JointProperties& joint(int j) const { return joints_[j]; }
+
+        //- Rigid limit: the segments keep their relative orientations and
+        //  the chain moves as one rigid body (one angular velocity). Resets
+        //  the speeds to zero.
+        void setRigid(bool rigid);
+        bool rigid() const { return rigid_; }
 
         //- Root spring (clamped root): stiffness, damping, reference direction
         void setRootSpring(const JointProperties& jp, const Vec3& direction);
@@ -187,6 +194,9 @@ private:
 
     void updateKinematics();
     Vec3 v0() const;
+    void resize();
+    //- First column of segment j's angular velocity in u
+    int rotCol(int j) const { return nT_ + (rigid_ ? 0 : nR_*j); }
     //- Lever of omega_j in the velocity of point p on segment i
     Vec3 lever(int i, int j, const Vec3& p) const;
     Vec3 omegaOf(int j) const { return omegaFromSpeeds(u_, j); }
@@ -200,6 +210,7 @@ private:
     JointProperties rootSpring_;
     Vec3 rootDirection_ = Vec3::UnitX();
     int nT_ = 0, nR_ = 0, nDofs_ = 0;
+    bool rigid_ = false;
     double mass_ = 0;
 
     // state: base point (mass centre of a free chain, else the root)

@@ -7,12 +7,21 @@
 
 #include "chainCore.H"
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
 #include <string>
 
 using namespace chainCore;
+
+static std::string finiteOrNull(double x)
+{
+    if (!std::isfinite(x)) return "null";
+    char b[32];
+    std::snprintf(b, sizeof b, "%.4e", x);
+    return b;
+}
 
 int main(int argc, char** argv)
 {
@@ -137,11 +146,12 @@ int main(int argc, char** argv)
     (
         "{\"case\": \"%s\", \"dim\": %d, \"chains\": %ld, \"segments\": %d, \"steps\": %ld, "
         "\"seconds\": %.4f, \"segmentStepsPerSecond\": %.4e, \"nsPerSegmentStep\": %.2f, "
-        "\"meanContacts\": %.1f, \"meanIterations\": %.2f, \"kineticEnergy\": %.4e, "
+        "\"meanContacts\": %.1f, \"meanIterations\": %.2f, \"kineticEnergy\": %s, "
         "\"maxOverlap\": %.3e}\n",
         kind.c_str(), int(dim), long(sys->chains().size()), sys->nSegments(), nSteps,
         wall, segSteps/wall, 1e9*wall/segSteps, double(contacts)/nSteps,
-        double(iterations)/nSteps, sys->kineticEnergy(), sys->statistics().maxOverlap
+        double(iterations)/nSteps, finiteOrNull(sys->kineticEnergy()).c_str(),
+        sys->statistics().maxOverlap
     );
     delete sys;
     return 0;

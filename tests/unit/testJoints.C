@@ -63,3 +63,29 @@ TEST(Joints, HoldOverOneMillionStepsOfTumblingAndColliding)
         for (int i = 0; i < c.nSegments(); ++i)
             EXPECT_LT(c.centre(i).cwiseAbs().maxCoeff(), B);
 }
+
+
+TEST(Joints, DampedJointsStayStableIn3D)
+{
+    // Joint damping acts on bending only: the twist mode has the tiny axial
+    // inertia m d^2/8 and would make an explicit damper unstable at this
+    // step. A spinning, flexing fibre must stay finite and lose energy.
+    SystemParameters p;
+    p.dim = Dimension::three;
+    p.gravity.setZero();
+    p.maxStep = 1e-4;
+    ChainSystem sys(p);
+    SegmentProperties s = rod(5e-3, 3.4e-4);
+    Chain c = Chain::uniform(Dimension::three, 3, s);
+    c.setAxes(Vec3::Zero(), {Vec3(1, 0, 0), Vec3(1, 0.3, 0.1), Vec3(1, 0.5, -0.2)});
+    c.setAllJoints({2e-6, 1e-9});
+    VecX u = VecX::Zero(c.nDofs());
+    for (int j = 0; j < 3; ++j) u.segment<3>(3 + 3*j) = Vec3(300*(j - 1), 40, -30*j);
+    c.setSpeeds(u);
+    sys.addChain(c);
+    sys.update();
+    const double E0 = sys.kineticEnergy() + sys.potentialEnergy();
+    for (int k = 0; k < 100000; ++k) sys.step(p.maxStep);
+    EXPECT_TRUE(allFinite(sys));
+    EXPECT_LT(sys.kineticEnergy() + sys.potentialEnergy(), E0);
+}

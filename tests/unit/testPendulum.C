@@ -127,3 +127,31 @@ TEST(Pendulum, HangingChainModes)
         EXPECT_NEAR(pm.period()/T, 1.0, 5e-3) << "mode " << mode;
     }
 }
+
+
+TEST(Pendulum, RigidLimitSwingsAsOneCompoundRod)
+{
+    // A pinned straight chain of 3 segments locked rigid is a compound rod
+    // of length 3L: omega^2 = g (3L/2) / ((3L)^2/3 + d^2/16)
+    const double L = 0.03, d = 1e-3, g = 9.81;
+    const double Ltot = 3*L;
+    const double omega = std::sqrt(g*(Ltot/2)/(Ltot*Ltot/3 + d*d/16));
+    const double T = 2*pi/omega;
+    SystemParameters p = params2D();
+    p.maxStep = T/1000;
+    ChainSystem sys(p);
+    Chain c = Chain::uniform(Dimension::two, 3, rod(L, d), RootCondition::pinned);
+    c.setRigid(true);
+    const double th0 = 1.0*pi/180;
+    c.setStraight(Vec3::Zero(), Vec3(std::sin(th0), -std::cos(th0), 0));
+    sys.addChain(c);
+    EXPECT_EQ(sys.chains()[0].nDofs(), 1);
+    PeriodMeter pm;
+    while (sys.time() < 10*T)
+    {
+        sys.step(p.maxStep);
+        pm.add(sys.time(), hangAngle(sys.chains()[0], 0));
+        ASSERT_LT(sys.chains()[0].jointAngle(0), 1e-12) << "the joints must stay locked";
+    }
+    EXPECT_NEAR(pm.period()/T, 1.0, 5e-3);
+}
