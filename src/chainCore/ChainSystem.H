@@ -140,6 +140,14 @@ public:
     //- Documented stable step at the current state
     double stableTimeStep();
 
+    //- Change the impulse solver's iteration limit and tolerance
+    void setSolver(int maxIterations, double tolerance)
+    {
+        p_.maxIterations = maxIterations;
+        p_.tolerance = tolerance;
+        p_.check();
+    }
+
     //- Call after changing chains, walls or loads from outside
     void markDirty() { dirty_ = true; }
 
