@@ -334,6 +334,7 @@ void Chain::updateMass()
         }
     }
     ldlt_.compute(M_);
+    Minv_ = ldlt_.solve(MatX::Identity(nDofs_, nDofs_));
 }
 
 

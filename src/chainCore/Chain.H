@@ -170,6 +170,9 @@ public:
         template<class In, class Out>
         void solveMass(const In& b, Out& x) const { x = ldlt_.solve(b); }
 
+        //- M^-1 at the current configuration (nDofs x nDofs)
+        const MatX& inverseMass() const { return Minv_; }
+
         //- Advance the configuration with the current speeds over h
         //  (r0 += h v0; q_i = exp(h w_i) q_i)
         void drift(double h);
@@ -225,6 +228,7 @@ private:
     std::vector<Mat3X> Gc_;     // centre Jacobians
     MatX M_;
     Eigen::LDLT<MatX> ldlt_;
+    MatX Minv_;
     VecX Q_, a_;
 
     // loads

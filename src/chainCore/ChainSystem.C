@@ -229,6 +229,22 @@ void ChainSystem::findCandidates(double maxGap)
 
 void ChainSystem::narrowPhase(double maxGap, std::vector<Contact>& out) const
 {
+    narrowPhaseUnsorted(maxGap, out);
+    // Contacts ordered by height against gravity: the solver sweeps them
+    // up and down in memory order, and support propagates through a stack
+    const Vec3 up = p_.gravity.norm() > 0 ? Vec3(-p_.gravity.normalized()) : Vec3::UnitY();
+    std::vector<std::pair<double, uint32_t>> h(out.size());
+    for (size_t k = 0; k < out.size(); ++k) h[k] = {out[k].pA.dot(up), uint32_t(k)};
+    std::sort(h.begin(), h.end());
+    std::vector<Contact> sorted;
+    sorted.reserve(out.size());
+    for (const auto& e : h) sorted.push_back(out[e.second]);
+    out.swap(sorted);
+}
+
+
+void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) const
+{
     out.clear();
     const uint64_t nSeg = owner_.size();
     auto key = [](uint64_t a, uint64_t b, int f)
@@ -335,6 +351,41 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
         Rt.row(1) = c.t1.transpose();
         Rt.row(2) = c.t2.transpose();
 
+        // J = (R^T G) rows 0..nr-1, K = M^-1 J^T, W = J K: plain loops into
+        // the arena, no temporaries
+        Mat3 W = Mat3::Zero();
+        auto fill = [&](const Chain& C, const Mat3X& Gm, size_t offJ, size_t offK, int n)
+        {
+            double* J = arena_.data() + offJ;
+            double* K = arena_.data() + offK;
+            for (int j = 0; j < n; ++j)
+            {
+                for (int k = 0; k < nr; ++k)
+                {
+                    J[k + nr*j] = Rt(k, 0)*Gm(0, j) + Rt(k, 1)*Gm(1, j) + Rt(k, 2)*Gm(2, j);
+                }
+            }
+            const MatX& Mi = C.inverseMass();
+            for (int k = 0; k < nr; ++k)
+            {
+                for (int j = 0; j < n; ++j)
+                {
+                    double sum = 0;
+                    for (int m = 0; m < n; ++m) sum += Mi(j, m)*J[k + nr*m];
+                    K[j + n*k] = sum;
+                }
+            }
+            for (int a = 0; a < nr; ++a)
+            {
+                for (int b = 0; b < nr; ++b)
+                {
+                    double sum = 0;
+                    for (int j = 0; j < n; ++j) sum += J[a + nr*j]*K[j + n*b];
+                    W(a, b) += sum;
+                }
+            }
+        };
+
         const Chain& A = chains_[c.ca];
         A.pointJacobian(c.sa, c.pA, G);
         if (c.cb == c.ca)
@@ -344,15 +395,7 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
         }
         c.offJA = off; off += nr*c.nA;
         c.offKA = off; off += nr*c.nA;
-        RowMap JA(arena_.data() + c.offJA, nr, c.nA);
-        RowMap KA(arena_.data() + c.offKA, c.nA, nr);
-        JA = (Rt*G).topRows(nr);
-        MatX Jt = JA.transpose();
-        MatX K;
-        A.solveMass(Jt, K);
-        KA = K;
-        Mat3 W = Mat3::Zero();
-        W.topLeftCorner(nr, nr) = JA*KA;
+        fill(A, G, c.offJA, c.offKA, c.nA);
 
         c.vWall.setZero();
         if (c.nB > 0)
@@ -361,13 +404,7 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
             B.pointJacobian(c.sb, c.pB, GB);
             c.offJB = off; off += nr*c.nB;
             c.offKB = off; off += nr*c.nB;
-            RowMap JB(arena_.data() + c.offJB, nr, c.nB);
-            RowMap KB(arena_.data() + c.offKB, c.nB, nr);
-            JB = (Rt*GB).topRows(nr);
-            MatX JtB = JB.transpose();
-            B.solveMass(JtB, K);
-            KB = K;
-            W.topLeftCorner(nr, nr) += JB*KB;
+            fill(B, GB, c.offJB, c.offKB, c.nB);
         }
         else if (c.cb < 0)
         {
@@ -439,19 +476,20 @@ void ChainSystem::applyImpulse(const Contact& c, const Vec3& d)
 
 int ChainSystem::solve(std::vector<Contact>& cs, bool friction)
 {
-    const bool two = (p_.dim == Dimension::two);
-    const double mu = p_.contact.friction;
-    // Sweeps alternate direction (symmetric Gauss-Seidel) over contacts
-    // ordered by height against gravity: support propagates up and load
-    // down a stack in one forward-backward pair
-    const Vec3 up = p_.gravity.norm() > 0 ? Vec3(-p_.gravity.normalized()) : Vec3::UnitY();
-    order_.resize(cs.size());
-    {
-        std::vector<std::pair<double, uint32_t>> h(cs.size());
-        for (size_t k = 0; k < cs.size(); ++k) h[k] = {cs[k].pA.dot(up), uint32_t(k)};
-        std::sort(h.begin(), h.end());
-        for (size_t k = 0; k < cs.size(); ++k) order_[k] = h[k].second;
-    }
+    return (p_.dim == Dimension::two) ? solveT<2>(cs, friction) : solveT<3>(cs, friction);
+}
+
+
+template<int NR>
+int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
+{
+    // Projected Gauss-Seidel on the contact impulses. Sweeps alternate
+    // direction (symmetric Gauss-Seidel) over the contacts, which
+    // narrowPhase ordered by height against gravity: support propagates up
+    // and load down a stack in one pair of sweeps. The inner loop works on
+    // the arena (J: NR x n, K: n x NR, column-major) and the speeds directly.
+    const double mu = friction ? p_.contact.friction : 0.0;
+    const double* arena = arena_.data();
     const size_t nc = cs.size();
     int it = 0;
     for (; it < p_.maxIterations; ++it)
@@ -459,44 +497,73 @@ int ChainSystem::solve(std::vector<Contact>& cs, bool friction)
         double maxdv = 0;
         for (size_t kk = 0; kk < nc; ++kk)
         {
-            Contact& c = cs[order_[(it % 2 == 0) ? kk : nc - 1 - kk]];
-            const Vec3 v = localVelocity(c);
-            Vec3 d = Vec3::Zero();
-            const double ln = std::max(c.lo, c.lambda(0) - (v(0) - c.target)/c.W(0, 0));
-            d(0) = ln - c.lambda(0);
-            if (friction && mu > 0)
+            Contact& c = cs[(it % 2 == 0) ? kk : nc - 1 - kk];
+            double* uA = chains_[c.ca].speedsRef().data();
+            double* uB = (c.nB > 0) ? chains_[c.cb].speedsRef().data() : nullptr;
+            const double* JA = arena + c.offJA;
+            const double* JB = arena + c.offJB;
+
+            double v[NR];
+            for (int k = 0; k < NR; ++k) v[k] = -c.vWall(k);
+            for (int j = 0; j < c.nA; ++j)
+                for (int k = 0; k < NR; ++k) v[k] += JA[k + NR*j]*uA[j];
+            for (int j = 0; j < c.nB; ++j)
+                for (int k = 0; k < NR; ++k) v[k] -= JB[k + NR*j]*uB[j];
+
+            double d[3] = {0, 0, 0};
+            const double ln = std::max(c.lo, c.lambda(0) - (v[0] - c.target)/c.W(0, 0));
+            d[0] = ln - c.lambda(0);
+            const double cap = mu*ln;
+            if (NR == 2)
             {
-                const double cap = mu*ln;
-                if (two)
-                {
-                    const double vt = v(1) + c.W(1, 0)*d(0);
-                    double lt = c.lambda(1) - vt/c.W(1, 1);
-                    lt = std::max(-cap, std::min(cap, lt));
-                    d(1) = lt - c.lambda(1);
-                }
-                else
-                {
-                    const Eigen::Vector2d vt = v.tail<2>() + c.W.block<2, 1>(1, 0)*d(0);
-                    Eigen::Vector2d lt =
-                        c.lambda.tail<2>() - c.W.block<2, 2>(1, 1).inverse()*vt;
-                    const double ltn = lt.norm();
-                    if (ltn > cap) lt *= cap/ltn;
-                    d.tail<2>() = lt - c.lambda.tail<2>();
-                }
+                const double vt = v[1] + c.W(1, 0)*d[0];
+                double lt = (cap > 0) ? c.lambda(1) - vt/c.W(1, 1) : 0.0;
+                lt = std::max(-cap, std::min(cap, lt));
+                d[1] = lt - c.lambda(1);
             }
-            else if (c.lambda.tail<2>().squaredNorm() > 0)
+            else
             {
-                d.tail<2>() = -c.lambda.tail<2>();
+                const double vt1 = v[1] + c.W(1, 0)*d[0];
+                const double vt2 = v[NR - 1] + c.W(2, 0)*d[0];
+                double l1 = 0, l2 = 0;
+                if (cap > 0)
+                {
+                    const double a = c.W(1, 1), b = c.W(1, 2), e = c.W(2, 1), f = c.W(2, 2);
+                    const double det = a*f - b*e;
+                    l1 = c.lambda(1) - ( f*vt1 - b*vt2)/det;
+                    l2 = c.lambda(2) - (-e*vt1 + a*vt2)/det;
+                    const double ln2 = std::sqrt(l1*l1 + l2*l2);
+                    if (ln2 > cap) { l1 *= cap/ln2; l2 *= cap/ln2; }
+                }
+                d[1] = l1 - c.lambda(1);
+                d[2] = l2 - c.lambda(2);
             }
-            if (d.squaredNorm() == 0) continue;
-            c.lambda += d;
-            applyImpulse(c, d);
-            maxdv = std::max(maxdv, (c.W*d).cwiseAbs().maxCoeff());
+            if (d[0] == 0 && d[1] == 0 && d[2] == 0) continue;
+            for (int k = 0; k < NR; ++k) c.lambda(k) += d[k];
+
+            const double* KA = arena + c.offKA;
+            for (int k = 0; k < NR; ++k)
+                if (d[k] != 0) for (int j = 0; j < c.nA; ++j) uA[j] += KA[j + c.nA*k]*d[k];
+            if (uB)
+            {
+                const double* KB = arena + c.offKB;
+                for (int k = 0; k < NR; ++k)
+                    if (d[k] != 0) for (int j = 0; j < c.nB; ++j) uB[j] -= KB[j + c.nB*k]*d[k];
+            }
+            for (int a = 0; a < NR; ++a)
+            {
+                double dv = 0;
+                for (int b = 0; b < NR; ++b) dv += c.W(a, b)*d[b];
+                maxdv = std::max(maxdv, std::abs(dv));
+            }
         }
         if (maxdv < p_.tolerance) { ++it; break; }
     }
     return it;
 }
+
+template int ChainSystem::solveT<2>(std::vector<Contact>&, bool);
+template int ChainSystem::solveT<3>(std::vector<Contact>&, bool);
 
 
 void ChainSystem::warmStart

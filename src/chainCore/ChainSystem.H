@@ -192,10 +192,12 @@ private:
     void computeAccelerations();
     void findCandidates(double maxGap);
     void narrowPhase(double maxGap, std::vector<Contact>& out) const;
+    void narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) const;
     void buildRows(std::vector<Contact>& cs);
     Vec3 localVelocity(const Contact& c) const;
     void applyImpulse(const Contact& c, const Vec3& dLambda);
     int solve(std::vector<Contact>& cs, bool friction);
+    template<int NR> int solveT(std::vector<Contact>& cs, bool friction);
     void warmStart(std::vector<Contact>& cs, const std::unordered_map<uint64_t, Vec3>& cache);
     void store(const std::vector<Contact>& cs, std::unordered_map<uint64_t, Vec3>& cache) const;
     void softContactForces();
@@ -226,7 +228,6 @@ private:
 
     std::vector<Contact> contacts_;
     std::vector<VecX> uHalf_, uSave_;
-    std::vector<uint32_t> order_;
     std::vector<double> arena_;
     std::unordered_map<uint64_t, Vec3> specCache_, impactCache_, history_;
 
