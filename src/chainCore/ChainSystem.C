@@ -486,78 +486,126 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
     // Projected Gauss-Seidel on the contact impulses. Sweeps alternate
     // direction (symmetric Gauss-Seidel) over the contacts, which
     // narrowPhase ordered by height against gravity: support propagates up
-    // and load down a stack in one pair of sweeps. The inner loop works on
-    // the arena (J: NR x n, K: n x NR, column-major) and the speeds directly.
-    const double mu = friction ? p_.contact.friction : 0.0;
-    const double* arena = arena_.data();
+    // and load down a stack in one pair of sweeps. For speed the chains'
+    // speeds are gathered into one flat array and each contact's hot data
+    // into a compact row; both are scattered back at the end.
     const size_t nc = cs.size();
+    if (nc == 0) return 0;
+    const double mu = friction ? p_.contact.friction : 0.0;
+
+    speedOffset_.resize(chains_.size() + 1);
+    speedOffset_[0] = 0;
+    for (size_t k = 0; k < chains_.size(); ++k)
+    {
+        speedOffset_[k + 1] = speedOffset_[k] + chains_[k].nDofs();
+    }
+    flat_.resize(speedOffset_.back());
+    for (size_t k = 0; k < chains_.size(); ++k)
+    {
+        const VecX& u = chains_[k].speeds();
+        std::copy(u.data(), u.data() + u.size(), flat_.data() + speedOffset_[k]);
+    }
+
+    struct Row
+    {
+        const double* JA; const double* KA; const double* JB; const double* KB;
+        double* uA; double* uB;
+        int nA, nB;
+        double W[NR*NR];
+        double lambda[NR];
+        double lo, target, vW[NR];
+    };
+    std::vector<Row> rows(nc);
+    const double* arena = arena_.data();
+    for (size_t k = 0; k < nc; ++k)
+    {
+        const Contact& c = cs[k];
+        Row& r = rows[k];
+        r.JA = arena + c.offJA; r.KA = arena + c.offKA;
+        r.JB = arena + c.offJB; r.KB = arena + c.offKB;
+        r.uA = flat_.data() + speedOffset_[c.ca];
+        r.uB = (c.nB > 0) ? flat_.data() + speedOffset_[c.cb] : nullptr;
+        r.nA = c.nA; r.nB = c.nB;
+        for (int a = 0; a < NR; ++a)
+        {
+            for (int b = 0; b < NR; ++b) r.W[a + NR*b] = c.W(a, b);
+            r.lambda[a] = c.lambda(a);
+            r.vW[a] = c.vWall(a);
+        }
+        r.lo = c.lo; r.target = c.target;
+    }
+
     int it = 0;
     for (; it < p_.maxIterations; ++it)
     {
         double maxdv = 0;
         for (size_t kk = 0; kk < nc; ++kk)
         {
-            Contact& c = cs[(it % 2 == 0) ? kk : nc - 1 - kk];
-            double* uA = chains_[c.ca].speedsRef().data();
-            double* uB = (c.nB > 0) ? chains_[c.cb].speedsRef().data() : nullptr;
-            const double* JA = arena + c.offJA;
-            const double* JB = arena + c.offJB;
-
+            Row& r = rows[(it % 2 == 0) ? kk : nc - 1 - kk];
             double v[NR];
-            for (int k = 0; k < NR; ++k) v[k] = -c.vWall(k);
-            for (int j = 0; j < c.nA; ++j)
-                for (int k = 0; k < NR; ++k) v[k] += JA[k + NR*j]*uA[j];
-            for (int j = 0; j < c.nB; ++j)
-                for (int k = 0; k < NR; ++k) v[k] -= JB[k + NR*j]*uB[j];
+            for (int k = 0; k < NR; ++k) v[k] = -r.vW[k];
+            for (int j = 0; j < r.nA; ++j)
+                for (int k = 0; k < NR; ++k) v[k] += r.JA[k + NR*j]*r.uA[j];
+            for (int j = 0; j < r.nB; ++j)
+                for (int k = 0; k < NR; ++k) v[k] -= r.JB[k + NR*j]*r.uB[j];
 
-            double d[3] = {0, 0, 0};
-            const double ln = std::max(c.lo, c.lambda(0) - (v[0] - c.target)/c.W(0, 0));
-            d[0] = ln - c.lambda(0);
+            double d[NR];
+            const double ln = std::max(r.lo, r.lambda[0] - (v[0] - r.target)/r.W[0]);
+            d[0] = ln - r.lambda[0];
             const double cap = mu*ln;
             if (NR == 2)
             {
-                const double vt = v[1] + c.W(1, 0)*d[0];
-                double lt = (cap > 0) ? c.lambda(1) - vt/c.W(1, 1) : 0.0;
+                const double vt = v[1] + r.W[1]*d[0];
+                double lt = (cap > 0) ? r.lambda[1] - vt/r.W[1 + NR] : 0.0;
                 lt = std::max(-cap, std::min(cap, lt));
-                d[1] = lt - c.lambda(1);
+                d[1] = lt - r.lambda[1];
             }
             else
             {
-                const double vt1 = v[1] + c.W(1, 0)*d[0];
-                const double vt2 = v[NR - 1] + c.W(2, 0)*d[0];
+                const double vt1 = v[1] + r.W[1]*d[0];
+                const double vt2 = v[NR - 1] + r.W[NR - 1]*d[0];
                 double l1 = 0, l2 = 0;
                 if (cap > 0)
                 {
-                    const double a = c.W(1, 1), b = c.W(1, 2), e = c.W(2, 1), f = c.W(2, 2);
+                    const double a = r.W[1 + NR], b = r.W[1 + NR*(NR - 1)];
+                    const double e = r.W[NR - 1 + NR], f = r.W[NR - 1 + NR*(NR - 1)];
                     const double det = a*f - b*e;
-                    l1 = c.lambda(1) - ( f*vt1 - b*vt2)/det;
-                    l2 = c.lambda(2) - (-e*vt1 + a*vt2)/det;
+                    l1 = r.lambda[1] - ( f*vt1 - b*vt2)/det;
+                    l2 = r.lambda[NR - 1] - (-e*vt1 + a*vt2)/det;
                     const double ln2 = std::sqrt(l1*l1 + l2*l2);
                     if (ln2 > cap) { l1 *= cap/ln2; l2 *= cap/ln2; }
                 }
-                d[1] = l1 - c.lambda(1);
-                d[2] = l2 - c.lambda(2);
+                d[1] = l1 - r.lambda[1];
+                d[NR - 1] = l2 - r.lambda[NR - 1];
             }
-            if (d[0] == 0 && d[1] == 0 && d[2] == 0) continue;
-            for (int k = 0; k < NR; ++k) c.lambda(k) += d[k];
+            bool any = false;
+            for (int k = 0; k < NR; ++k) { any = any || d[k] != 0; r.lambda[k] += d[k]; }
+            if (!any) continue;
 
-            const double* KA = arena + c.offKA;
             for (int k = 0; k < NR; ++k)
-                if (d[k] != 0) for (int j = 0; j < c.nA; ++j) uA[j] += KA[j + c.nA*k]*d[k];
-            if (uB)
             {
-                const double* KB = arena + c.offKB;
-                for (int k = 0; k < NR; ++k)
-                    if (d[k] != 0) for (int j = 0; j < c.nB; ++j) uB[j] -= KB[j + c.nB*k]*d[k];
+                if (d[k] == 0) continue;
+                for (int j = 0; j < r.nA; ++j) r.uA[j] += r.KA[j + r.nA*k]*d[k];
+                for (int j = 0; j < r.nB; ++j) r.uB[j] -= r.KB[j + r.nB*k]*d[k];
             }
             for (int a = 0; a < NR; ++a)
             {
                 double dv = 0;
-                for (int b = 0; b < NR; ++b) dv += c.W(a, b)*d[b];
+                for (int b = 0; b < NR; ++b) dv += r.W[a + NR*b]*d[b];
                 maxdv = std::max(maxdv, std::abs(dv));
             }
         }
         if (maxdv < p_.tolerance) { ++it; break; }
+    }
+
+    for (size_t k = 0; k < chains_.size(); ++k)
+    {
+        VecX& u = chains_[k].speedsRef();
+        std::copy(flat_.data() + speedOffset_[k], flat_.data() + speedOffset_[k + 1], u.data());
+    }
+    for (size_t k = 0; k < nc; ++k)
+    {
+        for (int a = 0; a < NR; ++a) cs[k].lambda(a) = rows[k].lambda[a];
     }
     return it;
 }
