@@ -140,7 +140,10 @@ int Wall::contacts
         ++f;
         const double h = n_.dot(*e - v_[0]);
         const Vec3 proj = *e - h*n_;
-        if (h - r <= maxGap && h > -r - std::abs(maxGap) - (a1 - a0).norm() && inside(proj))
+        // in reach, and not so far behind the face that it belongs to the
+        // other side of a thin wall
+        const double behind = r + std::abs(maxGap) + (a1 - a0).norm();
+        if (h - r <= maxGap && h > -behind && inside(proj))
         {
             if (e == &a0 && !includeStart) continue;
             GeometricContact& c = out[n++];
