@@ -44,7 +44,7 @@ plt.plot(1.5*Umean*(1 - (2*yy/H - 1)**2)*1e3, yy*1e3, "k-", label="analytic")
 plt.plot(ux*1e3, y*1e3, "o", label=f"icoFoam, t = {t} s")
 plt.xlabel("u [mm/s]")
 plt.ylabel("y [mm]")
-plt.title(f"Plane Poiseuille profile at x = {xProbe*1e3:.0f} mm (max error {100*err:.2f} %)")
+plt.title(f"Plane Poiseuille profile at x = {xProbe*1e3:.1f} mm (max error {100*err:.2f} %)")
 plt.legend()
 plt.savefig("postProcessing/profile.png", dpi=100)
 with open("postProcessing/profileError.dat", "w") as f:
