@@ -334,7 +334,7 @@ void Chain::updateMass()
         }
     }
     ldlt_.compute(M_);
-    Minv_ = ldlt_.solve(MatX::Identity(nDofs_, nDofs_));
+    minvValid_ = false;
 }
 
 

@@ -170,8 +170,17 @@ public:
         template<class In, class Out>
         void solveMass(const In& b, Out& x) const { x = ldlt_.solve(b); }
 
-        //- M^-1 at the current configuration (nDofs x nDofs)
-        const MatX& inverseMass() const { return Minv_; }
+        //- M^-1 at the current configuration (nDofs x nDofs), formed on
+        //  first use after each mass update (only chains in contact need it)
+        const MatX& inverseMass() const
+        {
+            if (!minvValid_)
+            {
+                Minv_ = ldlt_.solve(MatX::Identity(nDofs_, nDofs_));
+                minvValid_ = true;
+            }
+            return Minv_;
+        }
 
         //- Advance the configuration with the current speeds over h
         //  (r0 += h v0; q_i = exp(h w_i) q_i)
@@ -228,7 +237,8 @@ private:
     std::vector<Mat3X> Gc_;     // centre Jacobians
     MatX M_;
     Eigen::LDLT<MatX> ldlt_;
-    MatX Minv_;
+    mutable MatX Minv_;
+    mutable bool minvValid_ = false;
     VecX Q_, a_;
 
     // loads

@@ -222,7 +222,16 @@ void ChainSystem::findCandidates(double maxGap)
             centres_[k],
             [&](uint32_t f) { wallCandidates_.push_back({uint32_t(k), uint32_t(faceWall[f])}); }
         );
-        for (int w : planes_) wallCandidates_.push_back({uint32_t(k), uint32_t(w)});
+        const SegmentProperties& sp = chains_[owner_[k].first].segment(owner_[k].second);
+        const double reach = 0.5*sp.length + sp.radius() + maxGap;
+        for (int w : planes_)
+        {
+            const Wall& W = walls_[w];
+            if (W.normal().dot(centres_[k] - W.vertices()[0]) <= reach)
+            {
+                wallCandidates_.push_back({uint32_t(k), uint32_t(w)});
+            }
+        }
     }
 }
 
