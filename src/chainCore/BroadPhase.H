@@ -57,10 +57,11 @@ private:
     }
     size_t bucket(long ix, long iy, long iz, size_t mask) const
     {
+        // row-major cell number folded into the table: neighbours along x
+        // share cache lines, and each row of cells is contiguous
         const uint64_t h =
-            uint64_t(ix)*73856093ULL ^ uint64_t(iy)*19349663ULL
-          ^ uint64_t(iz)*83492791ULL;
-        return size_t((h ^ (h >> 29))*0x9E3779B97F4A7C15ULL >> 20) & mask;
+            uint64_t(ix) + uint64_t(iy)*2654435761ULL + uint64_t(iz)*40503ULL*2654435761ULL;
+        return size_t(h ^ (h >> 32)) & mask;
     }
 
     Dimension dim_ = Dimension::three;
@@ -80,8 +81,10 @@ void BroadPhase::forEachPair(F&& f) const
     const int nz = (dim_ == Dimension::two) ? 0 : 1;
     const size_t n = item_.size();
     size_t seen[27];
-    for (size_t i = 0; i < n; ++i)
+    // items in bucket order: the neighbours' buckets are then mostly warm
+    for (size_t slot = 0; slot < n; ++slot)
     {
+        const size_t i = item_[slot];
         const Cell c = itemCell_[i];
         int nseen = 0;
         for (long dz = -nz; dz <= nz; ++dz)

@@ -394,13 +394,15 @@ void Chain::computeAcceleration(const Vec3& g)
 void Chain::recomputeAcceleration(const Vec3& g)
 {
     const int N = nSegments();
-    std::vector<Vec3> T(N);
+    std::vector<Vec3>& T = scratchT_;
+    T.resize(N);
     for (int i = 0; i < N; ++i) T[i] = Text_[i] + Tcon_[i];
     addSpringTorques(T);
 
     Q_.setZero();
     const bool free = (root_ == RootCondition::free);
-    std::vector<Vec3> w(N);
+    std::vector<Vec3>& w = scratchW_;
+    w.resize(N);
     for (int j = 0; j < N; ++j) w[j] = omegaOf(j);
     for (int i = 0; i < N; ++i)
     {

@@ -241,6 +241,9 @@ private:
     mutable bool minvValid_ = false;
     VecX Q_, a_;
 
+    // scratch of the force assembly (no allocation per step)
+    std::vector<Vec3> scratchT_, scratchW_;
+
     // loads
     std::vector<Vec3> Fext_, Text_, Fcon_, Tcon_;
 };
