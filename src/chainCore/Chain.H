@@ -166,10 +166,6 @@ public:
         //- Jacobian of the world velocity of point p on segment i (3 x nDofs)
         void pointJacobian(int i, const Vec3& p, Mat3X& G) const;
 
-        //- x = M^-1 b
-        template<class In, class Out>
-        void solveMass(const In& b, Out& x) const { x = ldlt_.solve(b); }
-
         //- M^-1 at the current configuration (nDofs x nDofs), formed on
         //  first use after each mass update (only chains in contact need it)
         const MatX& inverseMass() const

@@ -182,7 +182,6 @@ private:
         double target = 0;      // normal velocity target
         double lo = 0;          // lower bound of the normal impulse
         double vn0 = 0;         // normal velocity before impulses
-        double an = 0;          // normal relative acceleration
     };
 
     //- One sub-step of at most hMax, shortened at an impact; returns h taken
