@@ -502,17 +502,25 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
     if (nc == 0) return 0;
     const double mu = friction ? p_.contact.friction : 0.0;
 
-    speedOffset_.resize(chains_.size() + 1);
-    speedOffset_[0] = 0;
-    for (size_t k = 0; k < chains_.size(); ++k)
+    // only the chains in contact are gathered: O(contacts), not O(chains)
+    speedOffset_.assign(chains_.size(), size_t(-1));
+    touched_.clear();
+    size_t nFlat = 0;
+    for (const Contact& c : cs)
     {
-        speedOffset_[k + 1] = speedOffset_[k] + chains_[k].nDofs();
+        for (const int ch : {c.ca, c.nB > 0 ? c.cb : -1})
+        {
+            if (ch < 0 || speedOffset_[ch] != size_t(-1)) continue;
+            speedOffset_[ch] = nFlat;
+            nFlat += chains_[ch].nDofs();
+            touched_.push_back(ch);
+        }
     }
-    flat_.resize(speedOffset_.back());
-    for (size_t k = 0; k < chains_.size(); ++k)
+    flat_.resize(nFlat);
+    for (const int ch : touched_)
     {
-        const VecX& u = chains_[k].speeds();
-        std::copy(u.data(), u.data() + u.size(), flat_.data() + speedOffset_[k]);
+        const VecX& u = chains_[ch].speeds();
+        std::copy(u.data(), u.data() + u.size(), flat_.data() + speedOffset_[ch]);
     }
 
     struct Row
@@ -607,10 +615,10 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
         if (maxdv < p_.tolerance) { ++it; break; }
     }
 
-    for (size_t k = 0; k < chains_.size(); ++k)
+    for (const int ch : touched_)
     {
-        VecX& u = chains_[k].speedsRef();
-        std::copy(flat_.data() + speedOffset_[k], flat_.data() + speedOffset_[k + 1], u.data());
+        VecX& u = chains_[ch].speedsRef();
+        std::copy(flat_.data() + speedOffset_[ch], flat_.data() + speedOffset_[ch] + u.size(), u.data());
     }
     for (size_t k = 0; k < nc; ++k)
     {
@@ -789,9 +797,8 @@ double ChainSystem::substep(double hMax)
                     const double disc = vn*vn - 2*an*c.gap;
                     if (disc >= 0)
                     {
-                        const double sq = std::sqrt(disc);
-                        // numerically stable roots
-                        const double q = -0.5*(vn + (vn >= 0 ? sq : -sq))*2;
+                        // numerically stable roots of an/2 s^2 + vn s + gap
+                        const double q = -(vn + std::copysign(std::sqrt(disc), vn));
                         const double r1 = q/an;
                         const double r2 = (q != 0) ? 2*c.gap/q : -1;
                         for (const double r : {r1, r2})
@@ -837,12 +844,13 @@ double ChainSystem::substep(double hMax)
         for (Contact& c : contacts_)
         {
             c.lo = 0;
-            if (resting(c.gap, localVelocity(c)(0)))
+            const double vn = localVelocity(c)(0);
+            if (resting(c.gap, vn))
             {
                 c.target = (c.gap > 0) ? -c.gap/h : 0.0;
                 active.push_back(c);
             }
-            else if (closureLeft && -(c.gap + h*localVelocity(c)(0)) > deep)
+            else if (closureLeft && -(c.gap + h*vn) > deep)
             {
                 c.target = -c.gap/h;
                 active.push_back(c);
@@ -869,34 +877,41 @@ double ChainSystem::substep(double hMax)
         }
         if (!pen.empty())
         {
+            // only the chains of overlapping contacts take part
             pseudo = true;
+            pseudoChains_.clear();
+            for (const Contact& c : pen)
+            {
+                for (const int ch : {c.ca, c.nB > 0 ? c.cb : -1})
+                {
+                    if (ch >= 0) pseudoChains_.push_back(ch);
+                }
+            }
+            std::sort(pseudoChains_.begin(), pseudoChains_.end());
+            pseudoChains_.erase
+            (
+                std::unique(pseudoChains_.begin(), pseudoChains_.end()), pseudoChains_.end()
+            );
             uSave_.resize(chains_.size());
-            for (size_t k = 0; k < chains_.size(); ++k)
+            for (const int k : pseudoChains_)
             {
                 uSave_[k] = chains_[k].speeds();
                 chains_[k].speedsRef().setZero();
             }
             stats_.iterations += solve(pen, false);
-            for (size_t k = 0; k < chains_.size(); ++k)
+            for (const int k : pseudoChains_)
             {
                 chains_[k].speedsRef().swap(uSave_[k]);     // uSave_ = pseudo
+                chains_[k].speedsRef() += uSave_[k];        // drift with u + pseudo
             }
         }
     }
 
     // drift
+    for (Chain& c : chains_) c.drift(h);
     if (pseudo)
     {
-        for (size_t k = 0; k < chains_.size(); ++k)
-        {
-            chains_[k].speedsRef() += uSave_[k];
-            chains_[k].drift(h);
-            chains_[k].speedsRef() -= uSave_[k];
-        }
-    }
-    else
-    {
-        for (Chain& c : chains_) c.drift(h);
+        for (const int k : pseudoChains_) chains_[k].speedsRef() -= uSave_[k];
     }
     for (Wall& w : walls_) w.advance(h);
     if (!walls_.empty()) facesDirty_ = true;

@@ -228,6 +228,7 @@ private:
     std::vector<Contact> contacts_;
     std::vector<VecX> uHalf_, uSave_;
     std::vector<size_t> speedOffset_;
+    std::vector<int> touched_, pseudoChains_;
     std::vector<double> flat_;
     std::vector<double> arena_;
     std::unordered_map<uint64_t, Vec3> specCache_, impactCache_, history_;
