@@ -25,7 +25,7 @@ void SystemParameters::check() const
     if (!(tolerance > 0)) fail("tolerance", "> 0");
     if (maxImpactCuts < 0) fail("maxImpactCuts", ">= 0");
     if (!(maxStep > 0)) fail("maxStep", "> 0");
-    if (!(motionFraction > 0 && motionFraction <= 1)) fail("motionFraction", "0 < f <= 1");
+    if (!(motionFraction > 0 && motionFraction <= 4)) fail("motionFraction", "0 < f <= 4");
     if (!(springFraction > 0 && springFraction <= 1)) fail("springFraction", "0 < f <= 1");
     if (!(softFraction > 0 && softFraction <= 0.5)) fail("softFraction", "0 < f <= 0.5");
     contact.check();
@@ -52,6 +52,52 @@ int ChainSystem::addChain(const Chain& c)
     indexDirty_ = true;
     dirty_ = true;
     return int(chains_.size()) - 1;
+}
+
+
+void ChainSystem::clearChains()
+{
+    chains_.clear();
+    clearContactMemory();
+    indexDirty_ = true;
+    dirty_ = true;
+}
+
+
+void ChainSystem::clearContactMemory()
+{
+    specCache_.clear();
+    impactCache_.clear();
+    history_.clear();
+    contacts_.clear();
+}
+
+
+ChainSystem::ContactMemory ChainSystem::contactMemory() const
+{
+    ContactMemory m;
+    auto dump = [](const std::unordered_map<uint64_t, Vec3>& c,
+                   std::vector<std::pair<uint64_t, Vec3>>& out)
+    {
+        out.assign(c.begin(), c.end());
+        std::sort
+        (
+            out.begin(), out.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; }
+        );
+    };
+    dump(specCache_, m.speculative);
+    dump(impactCache_, m.impact);
+    dump(history_, m.history);
+    return m;
+}
+
+
+void ChainSystem::setContactMemory(const ContactMemory& m)
+{
+    specCache_ = {m.speculative.begin(), m.speculative.end()};
+    impactCache_ = {m.impact.begin(), m.impact.end()};
+    history_ = {m.history.begin(), m.history.end()};
 }
 
 
@@ -90,7 +136,10 @@ void ChainSystem::indexSegments()
         }
     }
     minRadius_ = minDiameter_/2;
-    const double cell = maxExtent_ + 2*maxDiameter_;
+    // wide enough that every pair closing within a step (speed times step
+    // up to motionFraction diameters, both sides) is a candidate
+    const double cell =
+        maxExtent_ + std::max(2.0, 2*p_.motionFraction + 0.5)*maxDiameter_;
     if (cell != cellSize_) facesDirty_ = true;
     cellSize_ = cell;
     centres_.resize(owner_.size());

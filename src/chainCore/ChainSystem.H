@@ -35,6 +35,11 @@ Description
                  springFraction / max(sqrt(k/I), c/I), (joint springs)
                  softFraction * t_contact )            (soft models)
         The impulse model has no contact stiffness, hence no contact limit.
+        Speculative contacts keep fast segments from tunnelling for any
+        motionFraction up to 4 (the broad-phase cells widen with it); a
+        pair that would close deeper than d/8 within one step is stopped at
+        contact without restitution, so large fractions trade the
+        restitution of fast impacts for speed (the drum tutorial uses 2).
 
     Sub-stepping inside a fluid step
         advance(Dt) takes as many stable steps as needed to reach t + Dt
@@ -106,6 +111,28 @@ public:
 
     int addChain(const Chain& c);
     int addWall(const Wall& w);
+
+    //- Replace wall k (a flight set to its position at a new time)
+    void setWall(int k, const Wall& w) { walls_[k] = w; facesDirty_ = true; }
+
+    //- Replace the state of chain k by c (the same segments): keeps the
+    //  contact memory, so warm starts and tangential springs carry on
+    void setChain(int k, const Chain& c) { chains_[k] = c; dirty_ = true; }
+
+    //- Warm-start impulses and tangential springs, keyed by the global
+    //  segment indices (chains in the order they were added); for restarts
+    struct ContactMemory
+    {
+        std::vector<std::pair<uint64_t, Vec3>> speculative, impact, history;
+    };
+    ContactMemory contactMemory() const;
+    void setContactMemory(const ContactMemory& m);
+
+    //- Remove every chain (walls stay); the contact memory goes with them
+    void clearChains();
+
+    //- Forget warm-start impulses and tangential springs
+    void clearContactMemory();
 
     std::vector<Chain>& chains() { return chains_; }
     const std::vector<Chain>& chains() const { return chains_; }

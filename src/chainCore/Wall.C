@@ -120,7 +120,7 @@ int Wall::contacts
         for (int k = 0; k < n; ++k)
         {
             GeometricContact& c = out[k];
-            if (c.normal.dot(n_) < 0)
+            if (!twoSided_ && c.normal.dot(n_) < 0)
             {
                 // behind the face (deep overlap): push out along its normal
                 c.normal = n_;
@@ -138,8 +138,10 @@ int Wall::contacts
     for (const Vec3* e : {&a0, &a1})
     {
         ++f;
-        const double h = n_.dot(*e - v_[0]);
+        double h = n_.dot(*e - v_[0]);
         const Vec3 proj = *e - h*n_;
+        const double side = (twoSided_ && h < 0) ? -1 : 1;
+        h *= side;
         // in reach, and not so far behind the face that it belongs to the
         // other side of a thin wall
         const double behind = r + std::abs(maxGap) + (a1 - a0).norm();
@@ -149,7 +151,7 @@ int Wall::contacts
             GeometricContact& c = out[n++];
             c.pA = *e;
             c.pB = proj;
-            c.normal = n_;
+            c.normal = side*n_;
             c.gap = h - r;
             c.feature = f;
         }
@@ -181,15 +183,16 @@ int Wall::contacts
     // the segment's closest point may lie over the face interior
     if (found)
     {
-        const double h = n_.dot(best.pA - v_[0]);
+        double h = n_.dot(best.pA - v_[0]);
         const Vec3 proj = best.pA - h*n_;
-        if (inside(proj) && h - r < best.gap)
+        const double side = (twoSided_ && h < 0) ? -1 : 1;
+        if (inside(proj) && side*h - r < best.gap)
         {
             best.pB = proj;
-            best.normal = n_;
-            best.gap = h - r;
+            best.normal = side*n_;
+            best.gap = side*h - r;
         }
-        if (best.normal.dot(n_) < 0)
+        if (!twoSided_ && best.normal.dot(n_) < 0)
         {
             best.normal = n_;
             best.gap = n_.dot(best.pA - best.pB) - r;

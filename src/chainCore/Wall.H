@@ -54,6 +54,13 @@ public:
     const std::vector<Vec3>& vertices() const { return v_; }
     bool moves() const { return moves_; }
 
+    //- A free-standing plate (a flight) is hit from both sides: the
+    //  contact normal then follows the side the segment is on. A face of a
+    //  closed boundary is one-sided: a segment behind it is pushed back
+    //  along its normal.
+    void setTwoSided(bool b) { twoSided_ = b; }
+    bool twoSided() const { return twoSided_; }
+
     //- Axis-aligned bounds (faces only)
     void bounds(Vec3& lo, Vec3& hi) const;
 
@@ -77,6 +84,7 @@ private:
     Vec3 n_ = Vec3::UnitY();
     Vec3 V_ = Vec3::Zero(), Omega_ = Vec3::Zero(), C_ = Vec3::Zero();
     bool moves_ = false;
+    bool twoSided_ = false;
 };
 
 } // namespace chainCore

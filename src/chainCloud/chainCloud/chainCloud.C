@@ -1,0 +1,889 @@
+/*---------------------------------------------------------------------------*\
+  chainFoam: chainCloud
+\*---------------------------------------------------------------------------*/
+
+#include "chainCloud.H"
+#include "chainInjectionModel.H"
+#include "chainCloudFunction.H"
+#include "wallPolyPatch.H"
+#include "emptyPolyPatch.H"
+#include "symmetryPolyPatch.H"
+#include "symmetryPlanePolyPatch.H"
+#include "wedgePolyPatch.H"
+#include "mathematicalConstants.H"
+#include "OSspecific.H"
+
+namespace Foam
+{
+    defineTypeNameAndDebug(chainCloud, 0);
+}
+
+using namespace chainCore;
+
+namespace
+{
+    Vec3 toVec3(const Foam::vector& v) { return Vec3(v.x(), v.y(), v.z()); }
+    Foam::vector toVector(const Vec3& v) { return Foam::vector(v.x(), v.y(), v.z()); }
+}
+
+
+// * * * * * * * * * * * * * * * Private Functions * * * * * * * * * * * * * //
+
+void Foam::chainCloud::readParameters()
+{
+    const dictionary& d = dict_.subDict("chainDynamics");
+
+    params_.dim = dim_;
+    params_.gravity = toVec3(g_);
+
+    // contact model: check the name here so the error names the file
+    const word model(d.getOrDefault<word>("contactModel", "impulse"));
+    wordList valid;
+    for (const std::string& s : ContactModel::types()) valid.append(word(s));
+    if (!valid.found(model))
+    {
+        FatalIOErrorInFunction(d)
+            << "Unknown contactModel '" << model << "'" << nl
+            << "    Valid contact models: " << valid << exit(FatalIOError);
+    }
+    params_.contactModel = model;
+    Info<< "Selecting chain contact model " << model << endl;
+
+    ContactParameters& c = params_.contact;
+    c.restitution = d.getCheck<scalar>("restitution", scalarMinMax(0, 1));
+    c.friction = d.getCheck<scalar>("friction", scalarMinMax::ge(0));
+    c.restitutionThreshold = d.getCheckOrDefault<scalar>
+        ("restitutionThreshold", c.restitutionThreshold, scalarMinMax::ge(0));
+    c.recoverySpeed = d.getCheckOrDefault<scalar>
+        ("recoverySpeed", c.recoverySpeed, scalarMinMax::ge(0));
+    if (model == "linearSpringDashpot")
+    {
+        c.stiffness = d.getCheck<scalar>("stiffness", scalarMinMax::ge(SMALL));
+        c.tangentialStiffnessRatio = d.getCheckOrDefault<scalar>
+            ("tangentialStiffnessRatio", c.tangentialStiffnessRatio, scalarMinMax::ge(0));
+    }
+    if (model == "hertzMindlin")
+    {
+        c.youngsModulus = d.getCheck<scalar>("youngsModulus", scalarMinMax::ge(SMALL));
+        c.poissonsRatio = d.getCheck<scalar>("poissonsRatio", scalarMinMax(0, 0.5));
+        c.maxImpactVelocity = d.getCheckOrDefault<scalar>
+            ("maxImpactVelocity", c.maxImpactVelocity, scalarMinMax::ge(SMALL));
+    }
+
+    params_.maxIterations = d.getCheckOrDefault<label>
+        ("maxIterations", params_.maxIterations, labelMinMax::ge(1));
+    params_.tolerance = d.getCheckOrDefault<scalar>
+        ("tolerance", params_.tolerance, scalarMinMax::ge(0));
+    params_.exactImpactTiming = d.getOrDefault<bool>
+        ("exactImpactTiming", params_.exactImpactTiming);
+    params_.maxStep = d.getCheckOrDefault<scalar>
+        ("maxStep", params_.maxStep, scalarMinMax::ge(SMALL));
+    params_.motionFraction = d.getCheckOrDefault<scalar>
+        ("motionFraction", params_.motionFraction, scalarMinMax(SMALL, 4));
+    params_.springFraction = d.getCheckOrDefault<scalar>
+        ("springFraction", params_.springFraction, scalarMinMax(SMALL, 1));
+    params_.softFraction = d.getCheckOrDefault<scalar>
+        ("softFraction", params_.softFraction, scalarMinMax(SMALL, 1));
+    params_.selfContact = d.getOrDefault<bool>("selfContact", params_.selfContact);
+
+    try
+    {
+        params_.check();
+    }
+    catch (const InputError& e)
+    {
+        FatalIOErrorInFunction(d) << e.what() << exit(FatalIOError);
+    }
+}
+
+
+Foam::chainCloud::wallMotion Foam::chainCloud::motion(const word& patchName) const
+{
+    wallMotion m;
+    if (!dict_.found("walls")) return m;
+    const dictionary& walls = dict_.subDict("walls");
+    if (!walls.found(patchName)) return m;
+    const dictionary& d = walls.subDict(patchName);
+    m.type = d.get<word>("type");
+    if (m.type == "fixed")
+    {}
+    else if (m.type == "rotating")
+    {
+        m.origin = d.get<vector>("origin");
+        m.axis = d.get<vector>("axis");
+        if (mag(m.axis) < SMALL)
+        {
+            FatalIOErrorInFunction(d)
+                << "Entry 'axis' of wall " << patchName << " is zero"
+                << exit(FatalIOError);
+        }
+        m.axis /= mag(m.axis);
+        if (d.found("rpm") == d.found("omega"))
+        {
+            FatalIOErrorInFunction(d)
+                << "Wall " << patchName << ": give exactly one of 'omega' "
+                << "[rad/s] and 'rpm'" << exit(FatalIOError);
+        }
+        m.omega = d.found("omega")
+            ? d.get<scalar>("omega")
+            : d.get<scalar>("rpm")*constant::mathematical::twoPi/60;
+        m.startTime = d.getOrDefault<scalar>("startTime", 0);
+    }
+    else if (m.type == "translating")
+    {
+        m.U = d.get<vector>("U");
+        m.startTime = d.getOrDefault<scalar>("startTime", 0);
+    }
+    else
+    {
+        FatalIOErrorInFunction(d)
+            << "Unknown wall motion type '" << m.type << "' for wall "
+            << patchName << nl << "    Valid types: 3(fixed rotating translating)"
+            << exit(FatalIOError);
+    }
+    return m;
+}
+
+
+Foam::vector Foam::chainCloud::wallVelocity
+(
+    const wallMotion& m,
+    const vector& x,
+    scalar t
+) const
+{
+    if (t < m.startTime - SMALL) return Zero;
+    if (m.type == "rotating") return (m.omega*m.axis) ^ (x - m.origin);
+    if (m.type == "translating") return m.U;
+    return Zero;
+}
+
+
+void Foam::chainCloud::buildWalls()
+{
+    const polyBoundaryMesh& pbm = mesh_.boundaryMesh();
+    const pointField& pts = mesh_.points();
+
+    // listed walls must exist and be wall patches
+    if (dict_.found("walls"))
+    {
+        const dictionary& walls = dict_.subDict("walls");
+        for (const word& key : walls.toc())
+        {
+            const label patchi = pbm.findPatchID(key);
+            if (patchi < 0 || !isA<wallPolyPatch>(pbm[patchi]))
+            {
+                wordList wallNames;
+                forAll(pbm, i)
+                {
+                    if (isA<wallPolyPatch>(pbm[i])) wallNames.append(pbm[i].name());
+                }
+                FatalIOErrorInFunction(walls)
+                    << "Entry '" << key << "' in walls is not a wall patch"
+                    << nl << "    Valid wall patches: " << wallNames
+                    << exit(FatalIOError);
+            }
+        }
+    }
+
+    patchWalls_.setSize(pbm.size());
+    forAll(pbm, patchi)
+    {
+        const polyPatch& pp = pbm[patchi];
+        if (!isA<wallPolyPatch>(pp)) continue;
+        wallPatches_.append(patchi);
+        motions_.insert(pp.name(), motion(pp.name()));
+        forAll(pp, facei)
+        {
+            const face& f = pp[facei];
+            const vector n = -f.unitNormal(pts);   // into the domain
+            std::vector<Vec3> verts;
+            if (twoD())
+            {
+                // the face's trace in the chains' plane: its two extreme
+                // points projected onto z = zMid
+                label a = 0, b = 0;
+                scalar best = -1;
+                forAll(f, i)
+                {
+                    forAll(f, j)
+                    {
+                        vector dv = pts[f[i]] - pts[f[j]];
+                        dv.z() = 0;
+                        if (magSqr(dv) > best) { best = magSqr(dv); a = i; b = j; }
+                    }
+                }
+                Vec3 pa = toVec3(pts[f[a]]), pb = toVec3(pts[f[b]]);
+                pa.z() = pb.z() = zMid_;
+                if (best <= 0) continue;        // a face parallel to the plane
+                verts = {pa, pb};
+            }
+            else
+            {
+                forAll(f, i) verts.push_back(toVec3(pts[f[i]]));
+            }
+            Vec3 nn = toVec3(n);
+            if (twoD()) { nn.z() = 0; }
+            if (nn.norm() < SMALL) continue;
+            Wall w = Wall::face(verts, nn);
+            w.tag = patchi;
+            patchWalls_[patchi].append(system_.addWall(w));
+        }
+    }
+}
+
+
+void Foam::chainCloud::buildFlights()
+{
+    if (!dict_.found("flights")) return;
+    const dictionary& d = dict_.subDict("flights");
+    flightWall_ = d.get<word>("wall");
+    if (!motions_.found(flightWall_) || motions_[flightWall_].type != "rotating")
+    {
+        FatalIOErrorInFunction(d)
+            << "Entry 'wall' of flights: '" << flightWall_ << "' must be a "
+            << "wall patch with a rotating motion in 'walls'"
+            << exit(FatalIOError);
+    }
+    const wallMotion& m = motions_[flightWall_];
+    const label n = d.getCheck<label>("number", labelMinMax::ge(1));
+    flightHeight_ = d.getCheck<scalar>("height", scalarMinMax::ge(SMALL));
+    const scalar a0 = d.getOrDefault<scalar>("angle", 0)*constant::mathematical::pi/180;
+
+    // radius: mean distance of the wall's face centres from the axis
+    const label patchi = mesh_.boundaryMesh().findPatchID(flightWall_);
+    const polyPatch& pp = mesh_.boundaryMesh()[patchi];
+    scalar rs = 0, zmin = GREAT, zmax = -GREAT;
+    label nf = pp.size();
+    forAll(pp, facei)
+    {
+        const vector r = pp.faceCentres()[facei] - m.origin;
+        rs += mag(r - (r & m.axis)*m.axis);
+    }
+    forAll(pp.localPoints(), i)
+    {
+        const scalar z = (pp.localPoints()[i] - m.origin) & m.axis;
+        zmin = min(zmin, z);
+        zmax = max(zmax, z);
+    }
+    reduce(rs, sumOp<scalar>());
+    reduce(nf, sumOp<label>());
+    reduce(zmin, minOp<scalar>());
+    reduce(zmax, maxOp<scalar>());
+    flightRadius_ = rs/max(nf, 1);
+    flightZmin_ = zmin;
+    flightZmax_ = zmax;
+    if (flightHeight_ >= flightRadius_)
+    {
+        FatalIOErrorInFunction(d)
+            << "Entry 'height' of flights (" << flightHeight_
+            << ") must be below the drum radius " << flightRadius_
+            << exit(FatalIOError);
+    }
+    flightAngle_.setSize(n);
+    for (label k = 0; k < n; ++k)
+    {
+        flightAngle_[k] = a0 + k*constant::mathematical::twoPi/n;
+        Wall w = Wall::face({Vec3::Zero(), Vec3::UnitX()}, Vec3::UnitY());
+        w.tag = -1 - k;
+        flightWalls_.append(system_.addWall(w));
+    }
+    Info<< "    " << n << " flights of height " << flightHeight_
+        << " m on wall " << flightWall_ << " (radius " << flightRadius_
+        << " m)" << endl;
+}
+
+
+void Foam::chainCloud::updateWalls(scalar t)
+{
+    // moving patches: velocity fields at this step
+    for (const label patchi : wallPatches_)
+    {
+        const wallMotion& m = motions_[mesh_.boundaryMesh()[patchi].name()];
+        if (m.type == "fixed") continue;
+        const bool on = t >= m.startTime - SMALL;
+        for (const label k : patchWalls_[patchi])
+        {
+            Wall& w = system_.walls()[k];
+            if (m.type == "rotating")
+            {
+                w.setMotion
+                (
+                    Vec3::Zero(), on ? toVec3(m.omega*m.axis) : Vec3::Zero(),
+                    toVec3(m.origin), false
+                );
+            }
+            else
+            {
+                w.setMotion
+                (
+                    on ? toVec3(m.U) : Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), false
+                );
+            }
+        }
+    }
+
+    // flights: placed at their angle at time t (no drift over many steps)
+    if (flightWalls_.empty()) return;
+    const wallMotion& m = motions_[flightWall_];
+    const scalar turned = m.omega*max(t - m.startTime, 0.0);
+    const bool on = t >= m.startTime - SMALL;
+    // a basis (e1, e2) normal to the axis
+    vector e1 = (mag(m.axis.x()) < 0.9) ? vector(1, 0, 0) : vector(0, 1, 0);
+    e1 -= (e1 & m.axis)*m.axis;
+    e1 /= mag(e1);
+    const vector e2 = m.axis ^ e1;
+    forAll(flightWalls_, k)
+    {
+        const scalar a = flightAngle_[k] + turned;
+        const vector er = std::cos(a)*e1 + std::sin(a)*e2;
+        const vector et = m.axis ^ er;
+        std::vector<Vec3> verts;
+        if (twoD())
+        {
+            vector p0 = m.origin + flightRadius_*er;
+            vector p1 = m.origin + (flightRadius_ - flightHeight_)*er;
+            p0.z() = p1.z() = zMid_;
+            verts = {toVec3(p0), toVec3(p1)};
+        }
+        else
+        {
+            const vector z0 = flightZmin_*m.axis, z1 = flightZmax_*m.axis;
+            verts =
+            {
+                toVec3(m.origin + z0 + flightRadius_*er),
+                toVec3(m.origin + z0 + (flightRadius_ - flightHeight_)*er),
+                toVec3(m.origin + z1 + (flightRadius_ - flightHeight_)*er),
+                toVec3(m.origin + z1 + flightRadius_*er)
+            };
+        }
+        Wall w = Wall::face(verts, toVec3(et));
+        w.setTwoSided(true);
+        w.setMotion
+        (
+            Vec3::Zero(), on ? toVec3(m.omega*m.axis) : Vec3::Zero(),
+            toVec3(m.origin), on
+        );
+        w.tag = -1 - k;
+        system_.setWall(flightWalls_[k], w);
+    }
+}
+
+
+Foam::wordList Foam::chainCloud::exitPatchNames() const
+{
+    wordList names;
+    for (const polyPatch& pp : mesh_.boundaryMesh())
+    {
+        if
+        (
+            pp.coupled() || isA<wallPolyPatch>(pp) || isA<emptyPolyPatch>(pp)
+         || isA<symmetryPolyPatch>(pp) || isA<symmetryPlanePolyPatch>(pp)
+         || isA<wedgePolyPatch>(pp)
+        )
+        {
+            continue;
+        }
+        names.append(pp.name());
+    }
+    return names;
+}
+
+
+Foam::IOobject Foam::chainCloud::ledgerIO(IOobject::readOption r) const
+{
+    return IOobject
+    (
+        name() + "Ledger",
+        mesh_.time().timeName(),
+        "uniform"/cloud::prefix/name(),
+        mesh_,
+        r,
+        IOobject::NO_WRITE,
+        false
+    );
+}
+
+
+Foam::IOobject Foam::chainCloud::memoryIO(IOobject::readOption r) const
+{
+    return IOobject
+    (
+        name() + "ContactMemory",
+        mesh_.time().timeName(),
+        "uniform"/cloud::prefix/name(),
+        mesh_,
+        r,
+        IOobject::NO_WRITE,
+        false
+    );
+}
+
+
+Foam::labelList Foam::chainCloud::parcelIds() const
+{
+    labelList ids(size());
+    label i = 0;
+    for (const chainParcel& p : *this) ids[i++] = p.chainId();
+    return ids;
+}
+
+
+namespace
+{
+    void splitKeys
+    (
+        const std::vector<std::pair<uint64_t, chainCore::Vec3>>& m,
+        Foam::labelList& hi, Foam::labelList& lo, Foam::vectorField& v
+    )
+    {
+        hi.setSize(m.size());
+        lo.setSize(m.size());
+        v.setSize(m.size());
+        for (size_t k = 0; k < m.size(); ++k)
+        {
+            hi[k] = Foam::label(uint32_t(m[k].first >> 32));
+            lo[k] = Foam::label(uint32_t(m[k].first & 0xffffffffu));
+            v[k] = toVector(m[k].second);
+        }
+    }
+
+    std::vector<std::pair<uint64_t, chainCore::Vec3>> joinKeys
+    (
+        const Foam::labelList& hi, const Foam::labelList& lo,
+        const Foam::vectorField& v
+    )
+    {
+        std::vector<std::pair<uint64_t, chainCore::Vec3>> m(hi.size());
+        forAll(hi, k)
+        {
+            m[k].first = (uint64_t(uint32_t(hi[k])) << 32) | uint64_t(uint32_t(lo[k]));
+            m[k].second = toVec3(v[k]);
+        }
+        return m;
+    }
+}
+
+
+void Foam::chainCloud::writeContactMemory() const
+{
+    const ChainSystem::ContactMemory m = system_.contactMemory();
+    dictionary d;
+    d.add("chainIds", systemIds_);
+    const std::pair<const char*, const std::vector<std::pair<uint64_t, Vec3>>*> parts[3] =
+    {
+        {"speculative", &m.speculative}, {"impact", &m.impact},
+        {"history", &m.history}
+    };
+    for (const auto& part : parts)
+    {
+        labelList hi, lo;
+        vectorField v;
+        splitKeys(*part.second, hi, lo, v);
+        dictionary s;
+        s.add("keyHigh", hi);
+        s.add("keyLow", lo);
+        s.add("value", v);
+        d.add(part.first, s);
+    }
+    IOdictionary io(memoryIO(IOobject::NO_READ), d);
+    io.regIOobject::writeObject
+    (
+        IOstream::ASCII,
+        IOstream::currentVersion,
+        mesh_.time().writeCompression(),
+        true
+    );
+}
+
+
+void Foam::chainCloud::readContactMemory()
+{
+    IOobject io(memoryIO(IOobject::MUST_READ));
+    if (!io.typeHeaderOk<IOdictionary>(true)) return;
+    IOdictionary d(io);
+    const labelList ids(d.get<labelList>("chainIds"));
+    // only valid for the same chains in the same order (not after
+    // decomposePar, reconstructPar or a change of the chains)
+    if (ids != parcelIds()) return;
+    ChainSystem::ContactMemory m;
+    std::vector<std::pair<uint64_t, Vec3>>* parts[3] =
+        {&m.speculative, &m.impact, &m.history};
+    const char* names[3] = {"speculative", "impact", "history"};
+    for (int k = 0; k < 3; ++k)
+    {
+        const dictionary& s = d.subDict(names[k]);
+        *parts[k] = joinKeys
+        (
+            s.get<labelList>("keyHigh"), s.get<labelList>("keyLow"),
+            s.get<vectorField>("value")
+        );
+    }
+    for (chainParcel& p : *this) system_.addChain(p.makeChain(dim_));
+    system_.setContactMemory(m);
+    systemIds_ = ids;
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::chainCloud::chainCloud
+(
+    const word& cloudName,
+    const fvMesh& mesh,
+    const vector& g
+)
+:
+    Cloud<chainParcel>(mesh, cloudName, false),
+    mesh_(mesh),
+    dict_
+    (
+        IOobject
+        (
+            cloudName + "Properties",
+            mesh.time().constant(),
+            mesh,
+            IOobject::MUST_READ_IF_MODIFIED,
+            IOobject::NO_WRITE
+        )
+    ),
+    g_(g),
+    dim_(mesh.nSolutionD() == 2 ? Dimension::two : Dimension::three),
+    zMid_(0.5*(mesh.bounds().min().z() + mesh.bounds().max().z())),
+    params_(),
+    system_(SystemParameters()),
+    flightRadius_(0), flightHeight_(0), flightZmin_(0), flightZmax_(0),
+    ledger_(wordList(), wordList(), wordList()),
+    nextChainId_(0),
+    nCentresAtWall_(0),
+    nSubsteps_(0), nIterations_(0), nContacts_(0),
+    maxOverlap_(0), maxJointError_(0), cpuTime_(0)
+{
+    if (mesh.nSolutionD() == 1)
+    {
+        FatalErrorInFunction
+            << "Cloud " << cloudName << ": 1D meshes are not supported"
+            << exit(FatalError);
+    }
+    if (twoD())
+    {
+        if (mesh.solutionD()[vector::Z] != -1)
+        {
+            FatalErrorInFunction
+                << "Cloud " << cloudName << ": in a 2D mesh the chains move in "
+                << "the xy-plane; the empty direction must be z (solutionD = "
+                << mesh.solutionD() << ")" << exit(FatalError);
+        }
+        if (mag(g.z()) > SMALL*mag(g))
+        {
+            FatalErrorInFunction
+                << "Cloud " << cloudName << ": gravity " << g
+                << " must lie in the xy-plane of the 2D case" << exit(FatalError);
+        }
+    }
+
+    readParameters();
+    try
+    {
+        system_ = ChainSystem(params_);
+    }
+    catch (const InputError& e)
+    {
+        FatalIOErrorInFunction(dict_.subDict("chainDynamics"))
+            << e.what() << exit(FatalIOError);
+    }
+
+    buildWalls();
+    buildFlights();
+    updateWalls(mesh.time().value());
+
+    // injectors and cloud functions
+    wordList injectorNames;
+    if (dict_.found("injectionModels"))
+    {
+        const dictionary& inj = dict_.subDict("injectionModels");
+        for (const word& key : inj.toc())
+        {
+            injectors_.append(chainInjectionModel::New(inj.subDict(key), *this, key));
+            injectorNames.append(key);
+        }
+    }
+    if (dict_.found("cloudFunctions"))
+    {
+        const dictionary& fns = dict_.subDict("cloudFunctions");
+        for (const word& key : fns.toc())
+        {
+            functions_.append(chainCloudFunction::New(fns.subDict(key), *this, key));
+        }
+    }
+
+    // chains at the start time, and the ledger carried over
+    chainParcel::readFields(*this);
+    ledger_ = chainLedger
+    (
+        injectorNames,
+        exitPatchNames(),
+        wordList({"lost"})
+    );
+    IOobject io(ledgerIO(IOobject::MUST_READ));
+    if (io.typeHeaderOk<IOdictionary>(true))
+    {
+        IOdictionary d(io);
+        ledger_.readDict(d);
+        nextChainId_ = d.get<label>("nextChainId");
+        nCentresAtWall_ = Pstream::master() ? d.getOrDefault<label>("nCentresAtWall", 0) : 0;
+        if (d.found("injectors"))
+        {
+            for (chainInjectionModel& m : injectors_)
+            {
+                if (d.subDict("injectors").found(m.name()))
+                {
+                    m.readState(d.subDict("injectors").subDict(m.name()));
+                }
+            }
+        }
+    }
+    else
+    {
+        // chains given in the start time without a ledger are the initial ones
+        const chainLedger::entry e = inDomain();
+        scalar m = 0;
+        for (const chainParcel& p : *this) m += p.mass();
+        ledger_.setInitial(size(), m);
+        label maxId = -1;
+        for (const chainParcel& p : *this) maxId = max(maxId, p.chainId());
+        nextChainId_ = returnReduce(maxId, maxOp<label>()) + 1;
+        if (e.n)
+        {
+            Info<< "    " << e.n << " chains read at the start time" << endl;
+        }
+    }
+
+    readContactMemory();
+
+    Info<< "Chain cloud " << cloudName << ": " << (twoD() ? "2D" : "3D")
+        << ", " << returnReduce(size(), sumOp<label>()) << " chains, "
+        << system_.walls().size() << " wall faces and flights, "
+        << injectors_.size() << " injectors, " << functions_.size()
+        << " cloud functions" << endl;
+}
+
+
+Foam::chainCloud::~chainCloud()
+{}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+Foam::chainLedger::entry Foam::chainCloud::inDomain() const
+{
+    chainLedger::entry e;
+    e.n = size();
+    for (const chainParcel& p : *this) e.m += p.mass();
+    reduce(e.n, sumOp<label>());
+    reduce(e.m, sumOp<scalar>());
+    return e;
+}
+
+
+Foam::fileName Foam::chainCloud::outputDir(const word& fnName) const
+{
+    fileName d = mesh_.time().globalPath()/"postProcessing"/cloud::prefix/name()
+        /fnName/mesh_.time().timeName(mesh_.time().startTime().value());
+    return d;
+}
+
+
+bool Foam::chainCloud::addChain
+(
+    const Chain& c,
+    const label typeId,
+    const word& injector
+)
+{
+    const point x = toVector(c.massCentre());
+    const label celli = mesh_.findCell(x);
+    // the lowest processor rank that holds the point takes it
+    const label owner = returnReduce
+    (
+        celli >= 0 ? Pstream::myProcNo() : Pstream::nProcs(),
+        minOp<label>()
+    );
+    if (owner == Pstream::nProcs()) return false;
+
+    const label id = nextChainId_++;
+    if (owner == Pstream::myProcNo())
+    {
+        chainParcel* p = new chainParcel(mesh_, x, celli);
+        p->storeChain(c);
+        p->chainId() = id;
+        p->typeId() = typeId;
+        addParticle(p);
+        ledger_.injected(injector, p->mass());
+    }
+    return true;
+}
+
+
+void Foam::chainCloud::exitThroughPatch(const chainParcel& p, const label patchi)
+{
+    ledger_.left(mesh_.boundaryMesh()[patchi].name(), p.mass());
+}
+
+
+void Foam::chainCloud::evolve()
+{
+    const Time& rt = mesh_.time();
+    const scalar dt = rt.deltaTValue();
+    const scalar t1 = rt.value();
+    const scalar t0 = t1 - dt;
+    clockTime clock;
+
+    if (Pstream::parRun())
+    {
+        // contacts across processor boundaries are not exchanged yet
+        static bool warned = false;
+        if (!warned)
+        {
+            warned = true;
+            WarningInFunction
+                << "Parallel run: each processor advances its own chains; "
+                << "contacts between chains on different processors are not "
+                << "exchanged yet" << endl;
+        }
+    }
+
+    for (chainInjectionModel& m : injectors_) m.inject(t0, t1);
+    for (chainCloudFunction& f : functions_) f.preEvolve();
+
+    // the chain core advances every chain over the step
+    updateWalls(t0);
+    DynamicList<chainParcel*> parcels(size());
+    for (chainParcel& p : *this) parcels.append(&p);
+    const labelList ids(parcelIds());
+    if (ids == systemIds_ && label(system_.chains().size()) == ids.size())
+    {
+        // the same chains: keep the contact memory
+        forAll(parcels, k) system_.setChain(k, parcels[k]->makeChain(dim_));
+    }
+    else
+    {
+        system_.clearChains();
+        for (chainParcel* p : parcels) system_.addChain(p->makeChain(dim_));
+    }
+    system_.setTime(t0);
+    const long steps0 = system_.statistics().totalSteps;
+    nIterations_ = 0;
+    nContacts_ = 0;
+    maxOverlap_ = 0;
+    if (parcels.size())
+    {
+        // advance, gathering statistics per sub-step
+        const scalar tEnd = t0 + dt;
+        while (tEnd - system_.time() > 1e-12*dt)
+        {
+            scalar h = min(system_.stableTimeStep(), tEnd - system_.time());
+            if (tEnd - system_.time() - h < 0.01*h) h = tEnd - system_.time();
+            system_.step(h);
+            const StepStatistics& s = system_.statistics();
+            nIterations_ += s.iterations;
+            nContacts_ = max(nContacts_, label(s.nContacts));
+            maxOverlap_ = max(maxOverlap_, s.maxOverlap);
+        }
+        system_.setTime(tEnd);
+    }
+    nSubsteps_ = system_.statistics().totalSteps - steps0;
+    maxJointError_ = system_.maxJointError();
+
+    forAll(parcels, k)
+    {
+        const Chain& c = system_.chains()[k];
+        parcels[k]->storeChain(c);
+        parcels[k]->displacement() = toVector(c.massCentre()) - parcels[k]->position();
+        if (twoD()) parcels[k]->displacement().z() = 0;
+    }
+
+    // the mass centres follow through the mesh
+    chainParcel::trackingData td(*this);
+    Cloud<chainParcel>::move(*this, td, dt);
+    systemIds_ = parcelIds();
+    if (systemIds_ != ids)
+    {
+        // chains left (or moved to another processor): rebuild next step
+        systemIds_.clear();
+    }
+
+    // ledger: every chain accounted for
+    const chainLedger::entry e = inDomain();
+    const scalar dm = ledger_.check(e, name());
+    ledger_.writeRow(outputDir("ledger"), t1, e);
+    if (mag(dm) > 1e-9*max(e.m, SMALL))
+    {
+        WarningInFunction
+            << "Chain ledger mass imbalance " << dm << " kg" << endl;
+    }
+
+    for (chainCloudFunction& f : functions_) f.postEvolve();
+    if (rt.writeTime())
+    {
+        for (chainCloudFunction& f : functions_) f.write();
+    }
+
+    cpuTime_ = clock.elapsedTime();
+    info();
+}
+
+
+void Foam::chainCloud::info() const
+{
+    const chainLedger::entry e = inDomain();
+    scalar KE = 0;
+    for (const Chain& c : system_.chains()) KE += c.kineticEnergy();
+    reduce(KE, sumOp<scalar>());
+    Info<< "Cloud: " << name() << nl
+        << "    Chains in system                = " << e.n << nl
+        << "    Mass in system                  = " << e.m << nl
+        << "    Kinetic energy                  = " << KE << nl
+        << "    Sub-steps, solver sweeps        = "
+        << returnReduce(nSubsteps_, maxOp<label>()) << ", "
+        << returnReduce(nIterations_, maxOp<label>()) << nl
+        << "    Contacts (max per sub-step)     = "
+        << returnReduce(nContacts_, sumOp<label>()) << nl
+        << "    Max overlap / joint gap         = "
+        << returnReduce(maxOverlap_, maxOp<scalar>()) << " m, "
+        << returnReduce(maxJointError_, maxOp<scalar>()) << " L" << nl
+        << "    Centres stopped at walls (total) = "
+        << returnReduce(nCentresAtWall_, sumOp<label>()) << nl;
+    ledger_.report(Info, e);
+}
+
+
+void Foam::chainCloud::writeFields() const
+{
+    Cloud<chainParcel>::writeFields();
+    writeContactMemory();
+
+    // ledger and injector state for restarts (global totals, master)
+    dictionary d = ledger_.dict();
+    d.add("nextChainId", nextChainId_);
+    d.add("nCentresAtWall", returnReduce(nCentresAtWall_, sumOp<label>()));
+    dictionary inj;
+    for (const chainInjectionModel& m : injectors_)
+    {
+        dictionary s;
+        m.writeState(s);
+        inj.add(m.name(), s);
+    }
+    d.add("injectors", inj);
+
+    IOdictionary io(ledgerIO(IOobject::NO_READ), d);
+    io.regIOobject::writeObject
+    (
+        IOstream::ASCII,
+        IOstream::currentVersion,
+        mesh_.time().writeCompression(),
+        true
+    );
+}
+
+// ************************************************************************* //

@@ -1,0 +1,212 @@
+/*---------------------------------------------------------------------------*\
+  chainFoam: flexible filamentous particles for OpenFOAM
+
+Class
+    Foam::chainCloud
+
+Description
+    A Lagrangian cloud of chainParcels (whole fibres) whose mechanics is the
+    chain core's (chainCore::ChainSystem): reduced-coordinate chains,
+    impulse or spring-dashpot contacts between segments, with the faces of
+    the mesh's wall patches and with flights.
+
+    Each evolve() (one carrier time step Dt):
+      1. injection models add chains (every one counted in the ledger);
+      2. the chains are handed to the chain core with their external loads
+         (the coupling's forces; none in a pure DEM run), which advances
+         them by Dt in stable sub-steps;
+      3. the mass centres are tracked through the mesh (cell and processor
+         ownership); a centre that leaves through a non-wall patch takes
+         its chain out, counted per patch;
+      4. the ledger is checked and written, then the cloud functions run.
+
+    Settings: constant/<cloud>Properties
+    \verbatim
+    chainDynamics
+    {
+        contactModel    impulse;   // impulse | linearSpringDashpot | hertzMindlin
+        restitution     0.4;
+        friction        0.5;
+        ...                         // see chainCloud.C, readParameters
+    }
+    walls                           // optional: motion of wall patches
+    {
+        drum { type rotating; origin (0 0 0); axis (0 0 1); rpm 10; startTime 0.5; }
+    }
+    flights { wall drum; number 6; height 0.04; }   // optional
+    injectionModels { ... }         // chainInjectionModel
+    cloudFunctions  { ... }         // chainCloudFunction
+    \endverbatim
+
+SourceFiles
+    chainCloud.C
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef chainCloud_H
+#define chainCloud_H
+
+#include "Cloud.H"
+#include "chainParcel.H"
+#include "chainLedger.H"
+#include "IOdictionary.H"
+#include "fvMesh.H"
+#include "PtrList.H"
+#include "clockTime.H"
+
+namespace Foam
+{
+
+class chainInjectionModel;
+class chainCloudFunction;
+
+class chainCloud
+:
+    public Cloud<chainParcel>
+{
+public:
+
+    //- Motion of a wall patch (rigid velocity field)
+    struct wallMotion
+    {
+        word type = "fixed";        // fixed | rotating | translating
+        vector origin = Zero;
+        vector axis = vector(0, 0, 1);
+        scalar omega = 0;           // [rad/s]
+        vector U = Zero;            // translating
+        scalar startTime = 0;       // motion starts at this time
+    };
+
+private:
+
+    const fvMesh& mesh_;
+    IOdictionary dict_;
+    vector g_;
+    chainCore::Dimension dim_;
+    scalar zMid_;
+
+    chainCore::SystemParameters params_;
+    chainCore::ChainSystem system_;
+
+    //- Wall patches, their motions, and the chain core's walls of each
+    HashTable<wallMotion> motions_;
+    labelList wallPatches_;
+    List<DynamicList<label>> patchWalls_;
+
+    //- Flights: chain core wall indices, base angles, the motion they follow
+    DynamicList<label> flightWalls_;
+    List<scalar> flightAngle_;
+    scalar flightRadius_, flightHeight_, flightZmin_, flightZmax_;
+    word flightWall_;
+
+    PtrList<chainInjectionModel> injectors_;
+    PtrList<chainCloudFunction> functions_;
+
+    //- Chain ids in the chain core's order at the last evolve: while they
+    //  stay the same the contact memory (warm starts, tangential springs)
+    //  carries over, and it is written for restarts
+    labelList systemIds_;
+
+    chainLedger ledger_;
+    label nextChainId_;
+    label nCentresAtWall_;
+
+    // Step statistics (last evolve)
+    label nSubsteps_, nIterations_, nContacts_;
+    scalar maxOverlap_, maxJointError_, cpuTime_;
+
+    void readParameters();
+    void buildWalls();
+    void buildFlights();
+    void updateWalls(scalar t);
+    wordList exitPatchNames() const;
+    IOobject ledgerIO(IOobject::readOption r) const;
+    IOobject memoryIO(IOobject::readOption r) const;
+    labelList parcelIds() const;
+    void readContactMemory();
+    void writeContactMemory() const;
+
+
+public:
+
+    //- Runtime type information
+    TypeName("chainCloud");
+
+    //- Construct from mesh, reading <name>Properties and any chains
+    //  present at the start time
+    chainCloud
+    (
+        const word& cloudName,
+        const fvMesh& mesh,
+        const vector& g
+    );
+
+    //- No copy
+    chainCloud(const chainCloud&) = delete;
+
+    virtual ~chainCloud();
+
+
+    // Access
+
+        const fvMesh& mesh() const { return mesh_; }
+        const IOdictionary& dict() const { return dict_; }
+        const vector& g() const { return g_; }
+        chainCore::Dimension dimension() const { return dim_; }
+        bool twoD() const { return dim_ == chainCore::Dimension::two; }
+
+        //- The plane of 2D chains (z)
+        scalar zMid() const { return zMid_; }
+        chainCore::ChainSystem& system() { return system_; }
+        const chainCore::ChainSystem& system() const { return system_; }
+        chainLedger& ledger() { return ledger_; }
+        const chainLedger& ledger() const { return ledger_; }
+
+        //- Motion of a wall patch (fixed if not listed)
+        wallMotion motion(const word& patchName) const;
+
+        //- Velocity of wall patch at x at time t
+        vector wallVelocity(const wallMotion& m, const vector& x, scalar t) const;
+
+        //- Mass and number of chains in the domain (global)
+        chainLedger::entry inDomain() const;
+
+        //- Output directory of cloud functions and the ledger
+        fileName outputDir(const word& name) const;
+
+
+    // Chains
+
+        //- Add a chain made by an injector. Collective: every processor
+        //  calls it with the same chain; the one that owns the mass
+        //  centre's cell takes it. Returns false (on all processors) if
+        //  no cell holds the mass centre.
+        bool addChain
+        (
+            const chainCore::Chain& c,
+            const label typeId,
+            const word& injector
+        );
+
+        //- Called by a parcel leaving through patch patchi
+        void exitThroughPatch(const chainParcel& p, const label patchi);
+
+        //- Called by a parcel whose centre reached a wall face
+        void centreAtWall() { ++nCentresAtWall_; }
+
+
+    // Evolution
+
+        //- Advance by the carrier's time step
+        void evolve();
+
+        //- Print a summary to Info
+        void info() const;
+
+        //- Write the chains, the ledger state and the cloud functions
+        virtual void writeFields() const;
+};
+
+} // End namespace Foam
+
+#endif
