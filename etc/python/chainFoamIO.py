@@ -95,3 +95,23 @@ def segments(ch):
             b.append(nodes[i, s + 1])
             c.append(int(ch['typeId'][i]))
     return np.array(a), np.array(b), np.array(c)
+
+
+def read_field_field(path):
+    """A field of fields (e.g. scalarFieldCompactIOField, ASCII):
+    list of 1D arrays."""
+    with open(path) as f:
+        text = _body(f.read())
+    m = re.search(r'(\d+)\s*\(', text)
+    if not m:
+        return []
+    n = int(m.group(1))
+    inner = text[m.end():text.rfind(')')]
+    out = []
+    for mm in re.finditer(r'(\d+)\s*\(([^()]*)\)|(\d+)\s*\{\s*(' + _num + r')\s*\}', inner):
+        if mm.group(1) is not None:
+            out.append(np.array(mm.group(2).split(), dtype=float))
+        else:
+            out.append(np.full(int(mm.group(3)), float(mm.group(4))))
+    assert len(out) == n, (path, len(out), n)
+    return out

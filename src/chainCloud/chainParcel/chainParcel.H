@@ -18,14 +18,18 @@ Description
     digits (writePrecision 17 or binary), a restart continues bit for bit.
 
     Written at every write time in <time>/lagrangian/<cloud>/:
-      exact state (read on restart; field-of-field lists go through
-      decomposePar and reconstructPar):
+      the exact state, read on restart, as plain label/scalar/vector
+      fields (one per segment or joint index k up to the longest chain;
+      shorter chains repeat their last values), which decomposePar,
+      reconstructPar, foamToVTK and ParaView all carry:
         chainId typeId nSegments chainStart
-        segmentLength segmentDiameter segmentDensity
-        jointStiffness jointDamping chainQuaternions chainSpeeds
-      for viewing (plain point fields that foamToVTK and ParaView read):
-        U (mass-centre velocity), d (largest segment diameter),
-        node0 .. nodeN (segment end points; shorter chains repeat their end)
+        U                                   mass-centre velocity
+        segment<k>Length Diameter Density   [m] [m] [kg/m^3]
+        segment<k>Qw, segment<k>Qxyz        orientation quaternion
+        segment<k>Omega                     angular velocity [rad/s]
+        joint<k>Stiffness Damping           bending spring and damper
+      for viewing:
+        d (largest segment diameter), node0 .. nodeN (segment end points)
 
 SourceFiles
     chainParcel.C

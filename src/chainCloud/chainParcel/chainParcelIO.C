@@ -5,8 +5,6 @@
 #include "chainParcel.H"
 #include "IOstreams.H"
 #include "IOField.H"
-#include "CompactIOField.H"
-#include "scalarFieldIOField.H"
 
 // * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
 
@@ -38,6 +36,19 @@ Foam::chainParcel::chainParcel
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
 
+namespace
+{
+    Foam::word segName(Foam::label k, const char* what)
+    {
+        return "segment" + Foam::name(k) + what;
+    }
+    Foam::word jointName(Foam::label k, const char* what)
+    {
+        return "joint" + Foam::name(k) + what;
+    }
+}
+
+
 void Foam::chainParcel::readFields(Cloud<chainParcel>& c)
 {
     const bool valid = c.size();
@@ -48,60 +59,93 @@ void Foam::chainParcel::readFields(Cloud<chainParcel>& c)
     c.checkFieldIOobject(c, chainId);
     IOField<label> typeId(c.fieldIOobject("typeId", IOobject::MUST_READ), valid);
     c.checkFieldIOobject(c, typeId);
+    IOField<label> nSeg(c.fieldIOobject("nSegments", IOobject::MUST_READ), valid);
+    c.checkFieldIOobject(c, nSeg);
     IOField<vector> start(c.fieldIOobject("chainStart", IOobject::MUST_READ), valid);
     c.checkFieldIOobject(c, start);
+    IOField<vector> U(c.fieldIOobject("U", IOobject::MUST_READ), valid);
+    c.checkFieldIOobject(c, U);
 
-    #define readFF(var, name)                                                 \
-        scalarFieldCompactIOField var                                         \
-        (                                                                     \
-            c.fieldIOobject(name, IOobject::MUST_READ),                       \
-            valid                                                             \
-        );                                                                    \
-        c.checkFieldFieldIOobject(c, var);
+    label nMax = nSeg.size() ? max(nSeg) : 0;
+    reduce(nMax, maxOp<label>());
 
-    readFF(length, "segmentLength")
-    readFF(diameter, "segmentDiameter")
-    readFF(density, "segmentDensity")
-    readFF(stiffness, "jointStiffness")
-    readFF(damping, "jointDamping")
-    readFF(quaternions, "chainQuaternions")
-    readFF(speeds, "chainSpeeds")
-    #undef readFF
+    PtrList<IOField<scalar>> L(nMax), D(nMax), rho(nMax), qw(nMax);
+    PtrList<IOField<vector>> qv(nMax), w(nMax);
+    PtrList<IOField<scalar>> k(max(nMax - 1, 0)), cd(max(nMax - 1, 0));
+    auto readS = [&](PtrList<IOField<scalar>>& l, label i, const word& n)
+    {
+        l.set(i, new IOField<scalar>(c.fieldIOobject(n, IOobject::MUST_READ), valid));
+        c.checkFieldIOobject(c, l[i]);
+    };
+    auto readV = [&](PtrList<IOField<vector>>& l, label i, const word& n)
+    {
+        l.set(i, new IOField<vector>(c.fieldIOobject(n, IOobject::MUST_READ), valid));
+        c.checkFieldIOobject(c, l[i]);
+    };
+    for (label s = 0; s < nMax; ++s)
+    {
+        readS(L, s, segName(s, "Length"));
+        readS(D, s, segName(s, "Diameter"));
+        readS(rho, s, segName(s, "Density"));
+        readS(qw, s, segName(s, "Qw"));
+        readV(qv, s, segName(s, "Qxyz"));
+        readV(w, s, segName(s, "Omega"));
+    }
+    for (label j = 0; j < nMax - 1; ++j)
+    {
+        readS(k, j, jointName(j, "Stiffness"));
+        readS(cd, j, jointName(j, "Damping"));
+    }
 
+    const bool twoD = (c.pMesh().nSolutionD() == 2);
     label i = 0;
     for (chainParcel& p : c)
     {
+        const label n = nSeg[i];
+        if (n < 1 || n > nMax)
+        {
+            FatalErrorInFunction
+                << "Chain " << chainId[i] << " (entry " << i << ") of cloud "
+                << c.name() << " has " << n << " segments in "
+                << nSeg.objectPath() << exit(FatalError);
+        }
         p.chainId_ = chainId[i];
         p.typeId_ = typeId[i];
         p.start_ = start[i];
-        p.length_ = length[i];
-        p.diameter_ = diameter[i];
-        p.density_ = density[i];
-        p.stiffness_ = stiffness[i];
-        p.damping_ = damping[i];
-        p.quaternions_ = quaternions[i];
-        p.speeds_ = speeds[i];
-
-        const label n = p.length_.size();
-        if
-        (
-            n < 1 || p.diameter_.size() != n || p.density_.size() != n
-         || p.stiffness_.size() != n - 1 || p.damping_.size() != n - 1
-         || p.quaternions_.size() != 4*n
-         || (p.speeds_.size() != 2 + n && p.speeds_.size() != 3 + 3*n)
-        )
+        p.length_.setSize(n);
+        p.diameter_.setSize(n);
+        p.density_.setSize(n);
+        p.quaternions_.setSize(4*n);
+        p.stiffness_.setSize(n - 1);
+        p.damping_.setSize(n - 1);
+        p.speeds_.setSize(twoD ? 2 + n : 3 + 3*n);
+        p.speeds_[0] = U[i].x();
+        p.speeds_[1] = U[i].y();
+        if (!twoD) p.speeds_[2] = U[i].z();
+        for (label s = 0; s < n; ++s)
         {
-            FatalIOError(FUNCTION_NAME, __FILE__, __LINE__, length.objectPath(), -1, -1)
-                << "Chain " << p.chainId_ << " (entry " << i << ") of cloud "
-                << c.name() << " has inconsistent field sizes: "
-                << n << " segments, " << p.diameter_.size() << " diameters, "
-                << p.density_.size() << " densities, "
-                << p.stiffness_.size() << " joint stiffnesses, "
-                << p.damping_.size() << " joint dampings, "
-                << p.quaternions_.size() << " quaternion components, "
-                << p.speeds_.size() << " speeds" << nl
-                << "    expected N, N, N, N-1, N-1, 4N and 2+N (2D) or 3+3N (3D)"
-                << exit(FatalIOError);
+            p.length_[s] = L[s][i];
+            p.diameter_[s] = D[s][i];
+            p.density_[s] = rho[s][i];
+            p.quaternions_[4*s] = qw[s][i];
+            p.quaternions_[4*s + 1] = qv[s][i].x();
+            p.quaternions_[4*s + 2] = qv[s][i].y();
+            p.quaternions_[4*s + 3] = qv[s][i].z();
+            if (twoD)
+            {
+                p.speeds_[2 + s] = w[s][i].z();
+            }
+            else
+            {
+                p.speeds_[3 + 3*s] = w[s][i].x();
+                p.speeds_[4 + 3*s] = w[s][i].y();
+                p.speeds_[5 + 3*s] = w[s][i].z();
+            }
+        }
+        for (label j = 0; j < n - 1; ++j)
+        {
+            p.stiffness_[j] = k[j][i];
+            p.damping_[j] = cd[j][i];
         }
         ++i;
     }
@@ -122,79 +166,84 @@ void Foam::chainParcel::writeFields(const Cloud<chainParcel>& c)
     IOField<vector> U(c.fieldIOobject("U", IOobject::NO_READ), np);
     IOField<scalar> d(c.fieldIOobject("d", IOobject::NO_READ), np);
 
-    #define newFF(var, name)                                                  \
-        scalarFieldCompactIOField var                                         \
-        (                                                                     \
-            c.fieldIOobject(name, IOobject::NO_READ),                         \
-            np                                                                \
-        );
-
-    newFF(length, "segmentLength")
-    newFF(diameter, "segmentDiameter")
-    newFF(density, "segmentDensity")
-    newFF(stiffness, "jointStiffness")
-    newFF(damping, "jointDamping")
-    newFF(quaternions, "chainQuaternions")
-    newFF(speeds, "chainSpeeds")
-    #undef newFF
-
-    // Largest number of segments over all processors: one node field per
-    // end point, the same set on every processor
+    // Largest number of segments over all processors: the same set of
+    // fields on every processor; shorter chains repeat their last segment
     label nMax = 0;
     for (const chainParcel& p : c) nMax = max(nMax, p.nSegments());
     reduce(nMax, maxOp<label>());
 
-    PtrList<IOField<vector>> nodes(nMax + 1);
-    forAll(nodes, k)
+    auto newS = [&](PtrList<IOField<scalar>>& l, label i, const word& n)
     {
-        nodes.set
-        (
-            k,
-            new IOField<vector>
-            (
-                c.fieldIOobject("node" + Foam::name(k), IOobject::NO_READ),
-                np
-            )
-        );
+        l.set(i, new IOField<scalar>(c.fieldIOobject(n, IOobject::NO_READ), np));
+    };
+    auto newV = [&](PtrList<IOField<vector>>& l, label i, const word& n)
+    {
+        l.set(i, new IOField<vector>(c.fieldIOobject(n, IOobject::NO_READ), np));
+    };
+    PtrList<IOField<scalar>> L(nMax), D(nMax), rho(nMax), qw(nMax);
+    PtrList<IOField<vector>> qv(nMax), w(nMax), nodes(nMax + 1);
+    PtrList<IOField<scalar>> k(max(nMax - 1, 0)), cd(max(nMax - 1, 0));
+    for (label s = 0; s < nMax; ++s)
+    {
+        newS(L, s, segName(s, "Length"));
+        newS(D, s, segName(s, "Diameter"));
+        newS(rho, s, segName(s, "Density"));
+        newS(qw, s, segName(s, "Qw"));
+        newV(qv, s, segName(s, "Qxyz"));
+        newV(w, s, segName(s, "Omega"));
+    }
+    for (label s = 0; s <= nMax; ++s) newV(nodes, s, "node" + Foam::name(s));
+    for (label j = 0; j < nMax - 1; ++j)
+    {
+        newS(k, j, jointName(j, "Stiffness"));
+        newS(cd, j, jointName(j, "Damping"));
     }
 
     label i = 0;
     for (const chainParcel& p : c)
     {
+        const label n = p.nSegments();
+        const bool twoD = (p.speeds_.size() == 2 + n);
         chainId[i] = p.chainId_;
         typeId[i] = p.typeId_;
-        nSeg[i] = p.nSegments();
+        nSeg[i] = n;
         start[i] = p.start_;
-        // the mass-centre velocity leads the speeds (2 or 3 components)
-        const bool twoD = (p.speeds_.size() == 2 + p.nSegments());
-        U[i] = vector
-        (
-            p.speeds_[0], p.speeds_[1], twoD ? 0 : p.speeds_[2]
-        );
+        U[i] = vector(p.speeds_[0], p.speeds_[1], twoD ? 0 : p.speeds_[2]);
         d[i] = p.maxDiameter();
-        length[i] = p.length_;
-        diameter[i] = p.diameter_;
-        density[i] = p.density_;
-        stiffness[i] = p.stiffness_;
-        damping[i] = p.damping_;
-        quaternions[i] = p.quaternions_;
-        speeds[i] = p.speeds_;
-
         vector x = p.start_;
         nodes[0][i] = x;
-        for (label k = 0; k < nMax; ++k)
+        for (label s = 0; s < nMax; ++s)
         {
-            if (k < p.nSegments())
+            const label t = min(s, n - 1);
+            L[s][i] = p.length_[t];
+            D[s][i] = p.diameter_[t];
+            rho[s][i] = p.density_[t];
+            qw[s][i] = p.quaternions_[4*t];
+            qv[s][i] = vector
+            (
+                p.quaternions_[4*t + 1], p.quaternions_[4*t + 2],
+                p.quaternions_[4*t + 3]
+            );
+            w[s][i] = twoD
+              ? vector(0, 0, p.speeds_[2 + t])
+              : vector(p.speeds_[3 + 3*t], p.speeds_[4 + 3*t], p.speeds_[5 + 3*t]);
+            if (s < n)
             {
                 const chainCore::Quat q
                 (
-                    p.quaternions_[4*k], p.quaternions_[4*k + 1],
-                    p.quaternions_[4*k + 2], p.quaternions_[4*k + 3]
+                    p.quaternions_[4*s], p.quaternions_[4*s + 1],
+                    p.quaternions_[4*s + 2], p.quaternions_[4*s + 3]
                 );
-                const chainCore::Vec3 t = q.normalized()*chainCore::Vec3::UnitX();
-                x += p.length_[k]*vector(t.x(), t.y(), t.z());
+                const chainCore::Vec3 a = q.normalized()*chainCore::Vec3::UnitX();
+                x += p.length_[s]*vector(a.x(), a.y(), a.z());
             }
-            nodes[k + 1][i] = x;
+            nodes[s + 1][i] = x;
+        }
+        for (label j = 0; j < nMax - 1; ++j)
+        {
+            const label t = min(j, max(n - 2, label(0)));
+            k[j][i] = n > 1 ? p.stiffness_[t] : 0;
+            cd[j][i] = n > 1 ? p.damping_[t] : 0;
         }
         ++i;
     }
@@ -205,14 +254,14 @@ void Foam::chainParcel::writeFields(const Cloud<chainParcel>& c)
     start.write(valid);
     U.write(valid);
     d.write(valid);
-    length.write(valid);
-    diameter.write(valid);
-    density.write(valid);
-    stiffness.write(valid);
-    damping.write(valid);
-    quaternions.write(valid);
-    speeds.write(valid);
-    forAll(nodes, k) nodes[k].write(valid);
+    for (auto* l : {&L, &D, &rho, &qw, &k, &cd})
+    {
+        forAll(*l, s) (*l)[s].write(valid);
+    }
+    for (auto* l : {&qv, &w, &nodes})
+    {
+        forAll(*l, s) (*l)[s].write(valid);
+    }
 }
 
 
