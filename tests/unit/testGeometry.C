@@ -134,3 +134,43 @@ TEST(Geometry, WallFaceContactsAndPolygonInterior)
     EXPECT_NEAR(f.vertices()[1].y(), 2.0, 1e-12);
     EXPECT_NEAR(f.normal().x(), -1.0, 1e-12);
 }
+
+
+TEST(Geometry, TwoSidedFlightIsHitFromBothSides)
+{
+    // A flight (a free-standing plate, here the 2D line x in [0, 1], y = 0)
+    // is hit from either side: the normal points to the segment and the gap
+    // is its distance minus the radius. A one-sided boundary face instead
+    // pushes a segment behind it back along its own normal.
+    const double r = 0.05;
+    for (const Dimension dim : {Dimension::two, Dimension::three})
+    {
+        Wall w = (dim == Dimension::two)
+          ? Wall::face({Vec3(0, 0, 0), Vec3(1, 0, 0)}, Vec3::UnitY())
+          : Wall::face({Vec3(0, 0, -1), Vec3(1, 0, -1), Vec3(1, 0, 1), Vec3(0, 0, 1)}, Vec3::UnitY());
+        w.setTwoSided(true);
+        for (const double side : {1.0, -1.0})
+        {
+            GeometricContact c[2];
+            const int n = w.contacts
+            (
+                Vec3(0.3, side*0.08, 0), Vec3(0.6, side*0.08, 0), r, 0.1, dim, true, c
+            );
+            ASSERT_EQ(n, 2);
+            for (int k = 0; k < n; ++k)
+            {
+                EXPECT_NEAR(c[k].gap, 0.08 - r, 1e-14);
+                EXPECT_NEAR(c[k].normal.y(), side, 1e-14);
+            }
+        }
+        w.setTwoSided(false);
+        GeometricContact c[2];
+        const int n = w.contacts
+        (
+            Vec3(0.3, -0.08, 0), Vec3(0.6, -0.08, 0), r, 0.1, dim, true, c
+        );
+        ASSERT_GE(n, 1);
+        EXPECT_NEAR(c[0].normal.y(), 1.0, 1e-14);
+        EXPECT_NEAR(c[0].gap, -0.08 - r, 1e-14);
+    }
+}
