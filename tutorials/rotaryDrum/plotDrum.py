@@ -68,7 +68,7 @@ if fit.sum() >= 2:
 revs = (tt - t0)/period
 
 fig, ax = plt.subplots(figsize=(7, 4.5))
-ax.plot(revs, MM, 'k.-', lw=1, ms=3, label='Lacey index (segments, %s)' % 'cells 0.02 m')
+ax.plot(revs, MM, 'k.-', lw=1, ms=3, label='Lacey index (segments, %s)' % 'cells 0.015 m')
 for c, col in enumerate(['r', 'g', 'b']):
     if lacey.shape[1] > 2 + c:
         ax.plot(revs, lacey[turning, 2 + c], col + '-', lw=0.8, alpha=0.6,
