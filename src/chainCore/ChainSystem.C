@@ -291,10 +291,12 @@ void ChainSystem::narrowPhase(double maxGap, std::vector<Contact>& out) const
     // Contacts ordered by height against gravity: the solver sweeps them
     // up and down in memory order, and support propagates through a stack
     const Vec3 up = p_.gravity.norm() > 0 ? Vec3(-p_.gravity.normalized()) : Vec3::UnitY();
-    std::vector<std::pair<double, uint32_t>> h(out.size());
+    auto& h = heightScratch_;
+    h.resize(out.size());
     for (size_t k = 0; k < out.size(); ++k) h[k] = {out[k].pA.dot(up), uint32_t(k)};
     std::sort(h.begin(), h.end());
-    std::vector<Contact> sorted;
+    auto& sorted = sortScratch_;
+    sorted.clear();
     sorted.reserve(out.size());
     for (const auto& e : h) sorted.push_back(out[e.second]);
     out.swap(sorted);
@@ -988,7 +990,10 @@ double ChainSystem::substep(double hMax)
     {
         // impacts at the new configuration: the candidates' margin covers
         // the drift just made
-        narrowPhase(detectionGap(h, vMaxStep_), contacts_);
+        // only contacts that can touch now (within the resting envelope,
+        // or closing into it within a hundredth of the step) need rows
+        const double endGap = slop + 0.02*h*vMaxStep_ + touch;
+        narrowPhase(std::min(endGap, detectionGap(h, vMaxStep_)), contacts_);
         std::vector<Contact> touching;
         touching.reserve(contacts_.size());
         for (Contact& c : contacts_) c.vn0 = 0;

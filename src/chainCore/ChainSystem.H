@@ -253,6 +253,8 @@ private:
     std::vector<int> planes_;
 
     std::vector<Contact> contacts_;
+    mutable std::vector<Contact> sortScratch_;
+    mutable std::vector<std::pair<double, uint32_t>> heightScratch_;
     std::vector<VecX> uHalf_, uSave_;
     std::vector<size_t> speedOffset_;
     std::vector<int> touched_, pseudoChains_;
