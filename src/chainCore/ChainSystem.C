@@ -55,6 +55,21 @@ int ChainSystem::addChain(const Chain& c)
 }
 
 
+void ChainSystem::addPeriodic(const Vec3& shift, const Vec3& point)
+{
+    const double L = shift.norm();
+    if (!(L > 0)) throw InputError("periodic shift must be non-zero");
+    Periodic q;
+    q.shift = shift;
+    q.n = shift/L;
+    q.lo = q.n.dot(point);
+    q.hi = q.lo + L;
+    periodic_.push_back(q);
+    indexDirty_ = true;
+    dirty_ = true;
+}
+
+
 void ChainSystem::clearChains()
 {
     chains_.clear();
@@ -215,7 +230,34 @@ void ChainSystem::findCandidates(double maxGap)
     {
         centres_[k] = chains_[owner_[k].first].centre(owner_[k].second);
     }
-    grid_.build(centres_, cellSize_, p_.dim);
+    // periodic images of the segments near a periodic plane
+    images_.clear();
+    const std::vector<Vec3>* items = &centres_;
+    if (!periodic_.empty())
+    {
+        allCentres_ = centres_;
+        for (size_t p = 0; p < periodic_.size(); ++p)
+        {
+            const Periodic& q = periodic_[p];
+            for (size_t k = 0; k < centres_.size(); ++k)
+            {
+                const double x = q.n.dot(centres_[k]);
+                if (x - q.lo < cellSize_)
+                {
+                    images_.push_back({uint32_t(k), int(p) + 1});
+                    allCentres_.push_back(centres_[k] + q.shift);
+                }
+                if (q.hi - x < cellSize_)
+                {
+                    images_.push_back({uint32_t(k), -int(p) - 1});
+                    allCentres_.push_back(centres_[k] - q.shift);
+                }
+            }
+        }
+        items = &allCentres_;
+    }
+    const uint32_t nReal = uint32_t(centres_.size());
+    grid_.build(*items, cellSize_, p_.dim);
 
     bool moving = false;
     for (const Wall& w : walls_) moving = moving || w.moves();
@@ -240,19 +282,33 @@ void ChainSystem::findCandidates(double maxGap)
     (
         [&](uint32_t i, uint32_t j)
         {
-            const auto& oi = owner_[i];
-            const auto& oj = owner_[j];
+            // an image pair: segment a real, b (a segment's image) shifted
+            int code = 0;
+            uint32_t a = i, b = j;
+            if (i >= nReal && j >= nReal) return;
+            if (i >= nReal) std::swap(a, b);
+            if (b >= nReal)
+            {
+                const auto& im = images_[b - nReal];
+                // the same pair appears once more with the roles swapped
+                if (im.first <= a) return;
+                code = im.second;
+                b = im.first;
+            }
+            const auto& oi = owner_[a];
+            const auto& oj = owner_[b];
             if (oi.first == oj.first)
             {
+                if (code != 0) return;
                 if (!p_.selfContact || std::abs(oi.second - oj.second) <= 1) return;
             }
             const SegmentProperties& si = chains_[oi.first].segment(oi.second);
             const SegmentProperties& sj = chains_[oj.first].segment(oj.second);
             const double reach =
                 0.5*(si.length + sj.length) + si.radius() + sj.radius() + maxGap;
-            if ((centres_[i] - centres_[j]).squaredNorm() <= reach*reach)
+            if (((*items)[i] - (*items)[j]).squaredNorm() <= reach*reach)
             {
-                candidates_.push_back({i, j});
+                candidates_.push_back({a, b, code});
             }
         }
     );
@@ -264,21 +320,25 @@ void ChainSystem::findCandidates(double maxGap)
         if (walls_[k].kind() == Wall::Kind::face) faceWall.push_back(int(k));
     }
     wallCandidates_.clear();
-    for (size_t k = 0; k < owner_.size(); ++k)
+    const size_t nItems = items->size();
+    for (size_t m = 0; m < nItems; ++m)
     {
+        const uint32_t k = m < nReal ? uint32_t(m) : images_[m - nReal].first;
+        const int code = m < nReal ? 0 : images_[m - nReal].second;
+        const Vec3& x = (*items)[m];
         grid_.forEachFace
         (
-            centres_[k],
-            [&](uint32_t f) { wallCandidates_.push_back({uint32_t(k), uint32_t(faceWall[f])}); }
+            x,
+            [&](uint32_t f) { wallCandidates_.push_back({k, uint32_t(faceWall[f]), code}); }
         );
         const SegmentProperties& sp = chains_[owner_[k].first].segment(owner_[k].second);
         const double reach = 0.5*sp.length + sp.radius() + maxGap;
         for (int w : planes_)
         {
             const Wall& W = walls_[w];
-            if (W.normal().dot(centres_[k] - W.vertices()[0]) <= reach)
+            if (W.normal().dot(x - W.vertices()[0]) <= reach)
             {
-                wallCandidates_.push_back({uint32_t(k), uint32_t(w)});
+                wallCandidates_.push_back({k, uint32_t(w), code});
             }
         }
     }
@@ -321,10 +381,11 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
         const Chain& B = chains_[ob.first];
         const double rA = A.segment(oa.second).radius();
         const double rB = B.segment(ob.second).radius();
+        const Vec3 S = shiftOf(cd.shift);
         const int n = segmentPairContacts
         (
             A.segmentStart(oa.second), A.segmentEnd(oa.second), rA,
-            B.segmentStart(ob.second), B.segmentEnd(ob.second), rB,
+            B.segmentStart(ob.second) + S, B.segmentEnd(ob.second) + S, rB,
             maxGap, p_.dim, gc
         );
         for (int k = 0; k < n; ++k)
@@ -333,12 +394,14 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
             c.ca = oa.first; c.sa = oa.second;
             c.cb = ob.first; c.sb = ob.second;
             c.feature = gc[k].feature;
-            c.key = key(cd.a, cd.b, c.feature);
+            c.key = key(cd.a, cd.b, c.feature)
+                ^ (uint64_t(cd.shift + 64)*0x9E3779B97F4A7C15ULL*(cd.shift != 0));
             c.n = gc[k].normal;
             // both bodies take the impulse at one point, the middle of the
             // gap, so that friction conserves angular momentum exactly
+            // (on B: the same point of its periodic image, taken back)
             c.pA = 0.5*((gc[k].pA - rA*c.n) + (gc[k].pB + rB*c.n));
-            c.pB = c.pA;
+            c.pB = c.pA - S;
             c.gap = gc[k].gap;
             c.weight = 1.0/n;
             out.push_back(c);
@@ -349,9 +412,10 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
         const auto& oa = owner_[wc.seg];
         const Chain& A = chains_[oa.first];
         const double rA = A.segment(oa.second).radius();
+        const Vec3 S = shiftOf(wc.shift);
         const int n = walls_[wc.wall].contacts
         (
-            A.segmentStart(oa.second), A.segmentEnd(oa.second), rA, maxGap,
+            A.segmentStart(oa.second) + S, A.segmentEnd(oa.second) + S, rA, maxGap,
             p_.dim, oa.second == 0, gc
         );
         for (int k = 0; k < n; ++k)
@@ -360,9 +424,11 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
             c.ca = oa.first; c.sa = oa.second;
             c.cb = -1; c.sb = int(wc.wall);
             c.feature = gc[k].feature;
-            c.key = key(wc.seg, nSeg + wc.wall, c.feature);
+            c.key = key(wc.seg, nSeg + wc.wall, c.feature)
+                ^ (uint64_t(wc.shift + 64)*0x9E3779B97F4A7C15ULL*(wc.shift != 0));
             c.n = gc[k].normal;
-            c.pA = gc[k].pA - rA*c.n;
+            // on the segment: its image's point, taken back
+            c.pA = gc[k].pA - rA*c.n - S;
             c.pB = gc[k].pB;
             c.gap = gc[k].gap;
             c.weight = 1.0/n;

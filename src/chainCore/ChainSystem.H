@@ -128,6 +128,14 @@ public:
     ContactMemory contactMemory() const;
     void setContactMemory(const ContactMemory& m);
 
+    //- A periodic direction (a pair of translational cyclic patches): the
+    //  domain repeats with translation shift, its first plane passing
+    //  through point. The caller keeps the chains' mass centres inside;
+    //  segments on either side see each other and the walls through
+    //  periodic images, so a chain crossing keeps its contacts.
+    void addPeriodic(const Vec3& shift, const Vec3& point);
+    int nPeriodic() const { return int(periodic_.size()); }
+
     //- Remove every chain (walls stay); the contact memory goes with them
     void clearChains();
 
@@ -188,8 +196,11 @@ public:
 
 private:
 
-    struct Candidate { uint32_t a, b; };            // global segment ids
-    struct WallCandidate { uint32_t seg, wall; };
+    // global segment ids; shift: 0, or +-(p+1) for b (the segment, for a
+    // wall) displaced by +- periodic_[p].shift
+    struct Candidate { uint32_t a, b; int shift = 0; };
+    struct WallCandidate { uint32_t seg, wall; int shift = 0; };
+    struct Periodic { Vec3 shift, n; double lo, hi; };
 
     struct Contact
     {
@@ -249,6 +260,15 @@ private:
     double maxExtent_ = 0, minDiameter_ = 0, maxDiameter_ = 0, minMass_ = 0, minRadius_ = 0;
     std::vector<Vec3> centres_;
     std::vector<Candidate> candidates_;
+    std::vector<Periodic> periodic_;
+    std::vector<Vec3> allCentres_;          // segments, then their images
+    std::vector<std::pair<uint32_t, int>> images_;   // segment, shift code
+    Vec3 shiftOf(int code) const
+    {
+        if (code == 0) return Vec3::Zero();
+        const Vec3& s = periodic_[std::abs(code) - 1].shift;
+        return code > 0 ? s : Vec3(-s);
+    }
     std::vector<WallCandidate> wallCandidates_;
     std::vector<int> planes_;
 

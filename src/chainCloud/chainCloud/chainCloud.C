@@ -10,6 +10,7 @@
 #include "symmetryPolyPatch.H"
 #include "symmetryPlanePolyPatch.H"
 #include "wedgePolyPatch.H"
+#include "cyclicPolyPatch.H"
 #include "mathematicalConstants.H"
 #include "OSspecific.H"
 
@@ -229,6 +230,37 @@ void Foam::chainCloud::buildWalls()
             w.tag = patchi;
             patchWalls_[patchi].append(system_.addWall(w));
         }
+    }
+}
+
+
+void Foam::chainCloud::buildPeriodic()
+{
+    // translational cyclic pairs: the chain core sees across them
+    for (const polyPatch& pp : mesh_.boundaryMesh())
+    {
+        if (!isA<cyclicPolyPatch>(pp)) continue;
+        const cyclicPolyPatch& cpp = refCast<const cyclicPolyPatch>(pp);
+        if (!cpp.owner()) continue;
+        if (!cpp.separated() || cpp.size() == 0)
+        {
+            if (cpp.size() && !cpp.parallel())
+            {
+                FatalErrorInFunction
+                    << "Cyclic patch " << cpp.name() << ": only translational "
+                    << "cyclics are supported by " << name() << exit(FatalError);
+            }
+            continue;
+        }
+        vector shift = cpp.separation()[0];
+        // the domain's extent along the shift, from the mesh points
+        const vector n = shift/mag(shift);
+        scalar lo = GREAT;
+        for (const point& x : mesh_.points()) lo = min(lo, x & n);
+        reduce(lo, minOp<scalar>());
+        system_.addPeriodic(toVec3(shift), toVec3(lo*n));
+        Info<< "    periodic across " << cpp.name() << " and "
+            << cpp.neighbPatchName() << ": shift " << shift << endl;
     }
 }
 
@@ -594,6 +626,7 @@ Foam::chainCloud::chainCloud
     }
 
     buildWalls();
+    buildPeriodic();
     buildFlights();
     updateWalls(mesh.time().value());
 

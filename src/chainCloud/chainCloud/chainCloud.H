@@ -117,6 +117,7 @@ private:
 
     void readParameters();
     void buildWalls();
+    void buildPeriodic();
     void buildFlights();
     void updateWalls(scalar t);
     wordList exitPatchNames() const;
