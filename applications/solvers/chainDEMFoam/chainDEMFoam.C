@@ -14,13 +14,16 @@ Description
     uses the same cloud.
 
     Reads constant/g and constant/<cloud>Properties (cloud name from
-    -cloud, default chainCloud). The carrier time step (deltaT) is the
+    -cloud, default chainCloud), and constant/dynamicMeshDict if present
+    (a moving mesh: the wall faces move with it and the chains see their
+    velocity). The carrier time step (deltaT) is the
     interval at which the chains are tracked, counted and written; the
     chain core sub-steps inside it by its own stable-step criterion.
 
 \*---------------------------------------------------------------------------*/
 
 #include "fvCFD.H"
+#include "dynamicFvMesh.H"
 #include "chainCloud.H"
 
 int main(int argc, char *argv[])
@@ -34,7 +37,7 @@ int main(int argc, char *argv[])
 
     #include "setRootCaseLists.H"
     #include "createTime.H"
-    #include "createMesh.H"
+    #include "createDynamicFvMesh.H"
     #include "readGravitationalAcceleration.H"
 
     const word cloudName(args.getOrDefault<word>("cloud", "chainCloud"));
@@ -47,6 +50,9 @@ int main(int argc, char *argv[])
     {
         ++runTime;
         Info<< "Time = " << runTime.timeName() << nl << endl;
+
+        // a moving mesh (constant/dynamicMeshDict) moves the walls with it
+        mesh.update();
 
         cloud.evolve();
 

@@ -188,6 +188,7 @@ void Foam::chainCloud::buildWalls()
     }
 
     patchWalls_.setSize(pbm.size());
+    patchWallFaces_.setSize(pbm.size());
     forAll(pbm, patchi)
     {
         const polyPatch& pp = pbm[patchi];
@@ -196,39 +197,89 @@ void Foam::chainCloud::buildWalls()
         motions_.insert(pp.name(), motion(pp.name()));
         forAll(pp, facei)
         {
-            const face& f = pp[facei];
-            const vector n = -f.unitNormal(pts);   // into the domain
-            std::vector<Vec3> verts;
-            if (twoD())
-            {
-                // the face's trace in the chains' plane: its two extreme
-                // points projected onto z = zMid
-                label a = 0, b = 0;
-                scalar best = -1;
-                forAll(f, i)
-                {
-                    forAll(f, j)
-                    {
-                        vector dv = pts[f[i]] - pts[f[j]];
-                        dv.z() = 0;
-                        if (magSqr(dv) > best) { best = magSqr(dv); a = i; b = j; }
-                    }
-                }
-                Vec3 pa = toVec3(pts[f[a]]), pb = toVec3(pts[f[b]]);
-                pa.z() = pb.z() = zMid_;
-                if (best <= 0) continue;        // a face parallel to the plane
-                verts = {pa, pb};
-            }
-            else
-            {
-                forAll(f, i) verts.push_back(toVec3(pts[f[i]]));
-            }
-            Vec3 nn = toVec3(n);
-            if (twoD()) { nn.z() = 0; }
-            if (nn.norm() < SMALL) continue;
-            Wall w = Wall::face(verts, nn);
+            Wall w;
+            if (!faceWall(pp, facei, pts, w)) continue;
             w.tag = patchi;
             patchWalls_[patchi].append(system_.addWall(w));
+            patchWallFaces_[patchi].append(facei);
+        }
+    }
+}
+
+
+bool Foam::chainCloud::faceWall
+(
+    const polyPatch& pp,
+    const label facei,
+    const pointField& pts,
+    chainCore::Wall& w
+) const
+{
+    const face& f = pp[facei];
+    const vector n = -f.unitNormal(pts);   // into the domain
+    std::vector<Vec3> verts;
+    if (twoD())
+    {
+        // the face's trace in the chains' plane: its two extreme points
+        // projected onto z = zMid
+        label a = 0, b = 0;
+        scalar best = -1;
+        forAll(f, i)
+        {
+            forAll(f, j)
+            {
+                vector dv = pts[f[i]] - pts[f[j]];
+                dv.z() = 0;
+                if (magSqr(dv) > best) { best = magSqr(dv); a = i; b = j; }
+            }
+        }
+        if (best <= 0) return false;        // a face parallel to the plane
+        Vec3 pa = toVec3(pts[f[a]]), pb = toVec3(pts[f[b]]);
+        pa.z() = pb.z() = zMid_;
+        verts = {pa, pb};
+    }
+    else
+    {
+        forAll(f, i) verts.push_back(toVec3(pts[f[i]]));
+    }
+    Vec3 nn = toVec3(n);
+    if (twoD()) { nn.z() = 0; }
+    if (nn.norm() < SMALL) return false;
+    w = Wall::face(verts, nn);
+    return true;
+}
+
+
+void Foam::chainCloud::moveWalls(scalar dt)
+{
+    // moving mesh: wall faces at their new place, moving with the mesh
+    // (the velocity of each face centre over the step) plus any motion
+    // given in walls
+    const polyBoundaryMesh& pbm = mesh_.boundaryMesh();
+    const pointField& pts = mesh_.points();
+    const pointField& old = mesh_.oldPoints();
+    const scalar t = mesh_.time().value() - dt;
+    for (const label patchi : wallPatches_)
+    {
+        const polyPatch& pp = pbm[patchi];
+        const wallMotion& m = motions_[pp.name()];
+        const bool on = t >= m.startTime - SMALL;
+        forAll(patchWalls_[patchi], k)
+        {
+            const label facei = patchWallFaces_[patchi][k];
+            Wall w;
+            if (!faceWall(pp, facei, pts, w)) continue;
+            const face& f = pp[facei];
+            vector V = (f.centre(pts) - f.centre(old))/dt;
+            if (twoD()) V.z() = 0;
+            vector Omega = Zero, C = Zero;
+            if (on && m.type == "rotating") { Omega = m.omega*m.axis; C = m.origin; }
+            if (on && m.type == "translating") V += m.U;
+            // v(x) = V + Omega x (x - C) with the mesh velocity at the face
+            // centre: shift the centre of rotation term accordingly
+            w.setMotion(toVec3(V), toVec3(Omega), toVec3(C), false);
+            w.tag = patchi;
+            system_.setWall(patchWalls_[patchi][k], w);
         }
     }
 }
@@ -328,11 +379,12 @@ void Foam::chainCloud::buildFlights()
 
 void Foam::chainCloud::updateWalls(scalar t)
 {
+    const bool meshMoves = mesh_.moving() && mesh_.time().timeIndex() > 0;
     // moving patches: velocity fields at this step
     for (const label patchi : wallPatches_)
     {
         const wallMotion& m = motions_[mesh_.boundaryMesh()[patchi].name()];
-        if (m.type == "fixed") continue;
+        if (m.type == "fixed" || meshMoves) continue;
         const bool on = t >= m.startTime - SMALL;
         for (const label k : patchWalls_[patchi])
         {
@@ -791,6 +843,8 @@ void Foam::chainCloud::evolve()
 
     // the chain core advances every chain over the step
     updateWalls(t0);
+    const bool meshMoves = mesh_.moving();
+    if (meshMoves) moveWalls(dt);
     DynamicList<chainParcel*> parcels(size());
     for (chainParcel& p : *this) parcels.append(&p);
     const labelList ids(parcelIds());
@@ -836,9 +890,34 @@ void Foam::chainCloud::evolve()
         if (twoD()) parcels[k]->displacement().z() = 0;
     }
 
-    // the mass centres follow through the mesh
-    chainParcel::trackingData td(*this);
-    Cloud<chainParcel>::move(*this, td, dt);
+    if (meshMoves)
+    {
+        // the mesh moved under the parcels: place each at its chain's mass
+        // centre; one whose centre is in no cell left the mesh (counted)
+        DynamicList<chainParcel*> gone;
+        for (chainParcel* p : parcels)
+        {
+            const point x = p->position() + p->displacement();
+            const label celli = mesh_.findCell(x);
+            if (celli < 0)
+            {
+                gone.append(p);
+                continue;
+            }
+            p->relocate(x, celli);
+        }
+        for (chainParcel* p : gone)
+        {
+            ledger_.removed("lost", p->mass());
+            deleteParticle(*p);
+        }
+    }
+    else
+    {
+        // the mass centres follow through the mesh
+        chainParcel::trackingData td(*this);
+        Cloud<chainParcel>::move(*this, td, dt);
+    }
     systemIds_ = parcelIds();
     if (systemIds_ != ids)
     {

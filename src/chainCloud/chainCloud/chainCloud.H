@@ -92,6 +92,7 @@ private:
     HashTable<wallMotion> motions_;
     labelList wallPatches_;
     List<DynamicList<label>> patchWalls_;
+    List<DynamicList<label>> patchWallFaces_;
 
     //- Flights: chain core wall indices, base angles, the motion they follow
     DynamicList<label> flightWalls_;
@@ -118,6 +119,14 @@ private:
     void readParameters();
     void buildWalls();
     void buildPeriodic();
+    bool faceWall
+    (
+        const polyPatch& pp,
+        const label facei,
+        const pointField& pts,
+        chainCore::Wall& w
+    ) const;
+    void moveWalls(scalar dt);
     void buildFlights();
     void updateWalls(scalar t);
     wordList exitPatchNames() const;
