@@ -5,6 +5,7 @@
 #include "chainCloud.H"
 #include "chainInjectionModel.H"
 #include "chainCloudFunction.H"
+#include "chainForceModel.H"
 #include "wallPolyPatch.H"
 #include "emptyPolyPatch.H"
 #include "symmetryPolyPatch.H"
@@ -13,6 +14,11 @@
 #include "cyclicPolyPatch.H"
 #include "mathematicalConstants.H"
 #include "OSspecific.H"
+#include "fvMatrices.H"
+#include "fvmSup.H"
+#include "fvmLaplacian.H"
+#include "fvcLaplacian.H"
+#include "zeroGradientFvPatchFields.H"
 
 namespace Foam
 {
@@ -192,7 +198,7 @@ void Foam::chainCloud::buildWalls()
     forAll(pbm, patchi)
     {
         const polyPatch& pp = pbm[patchi];
-        if (!isA<wallPolyPatch>(pp)) continue;
+        if (!isWall(patchi)) continue;
         wallPatches_.append(patchi);
         motions_.insert(pp.name(), motion(pp.name()));
         forAll(pp, facei)
@@ -454,6 +460,180 @@ void Foam::chainCloud::updateWalls(scalar t)
 }
 
 
+bool Foam::chainCloud::isWall(const label patchi) const
+{
+    return isA<wallPolyPatch>(mesh_.boundaryMesh()[patchi])
+        || (rebound_.size() && rebound_[patchi]);
+}
+
+
+Foam::label Foam::chainCloud::findCell(const Vec3& xv, const label chaini) const
+{
+    point x(xv.x(), xv.y(), xv.z());
+    if (twoD()) x.z() = zMid_;
+    const label hint =
+        chaini >= 0 && chaini < chainCells_.size() ? chainCells_[chaini] : -1;
+    if (hint >= 0)
+    {
+        if (mesh_.pointInCell(x, hint, polyMesh::FACE_PLANES)) return hint;
+        for (const label nbr : mesh_.cellCells()[hint])
+        {
+            if (mesh_.pointInCell(x, nbr, polyMesh::FACE_PLANES)) return nbr;
+        }
+    }
+    const label celli = mesh_.findCell(x, polyMesh::CELL_TETS);
+    return celli >= 0 ? celli : hint;
+}
+
+
+void Foam::chainCloud::readCoupling()
+{
+    if (!coupled()) return;
+    const dictionary& d = dict_.subDict("coupling");
+    alphacMin_ = d.getCheck<scalar>
+    (
+        "voidFractionFloor",
+        scalarMinMax(SMALL, 1 - SMALL)
+    );
+    maxClippedFraction_ = d.getCheckOrDefault<scalar>
+    (
+        "maxClippedFraction", 0.01, scalarMinMax(0, 1)
+    );
+    smoothingLength_ = d.getCheckOrDefault<scalar>
+    (
+        "smoothingLength", 0, scalarMinMax::ge(0)
+    );
+    alphap_.reset
+    (
+        new volScalarField
+        (
+            IOobject
+            (
+                "alpha." + name(),
+                mesh_.time().timeName(),
+                mesh_,
+                IOobject::NO_READ,
+                IOobject::AUTO_WRITE
+            ),
+            mesh_,
+            dimensionedScalar(dimless, Zero),
+            zeroGradientFvPatchScalarField::typeName
+        )
+    );
+    UTrans_.setSize(mesh_.nCells(), Zero);
+    UCoeff_.setSize(mesh_.nCells(), Zero);
+}
+
+
+void Foam::chainCloud::applyForces(scalar h)
+{
+    std::vector<Chain>& chains = system_.chains();
+    for (size_t ci = 0; ci < chains.size(); ++ci)
+    {
+        Chain& c = chains[ci];
+        std::vector<Vec3>& F = c.externalForce();
+        std::vector<Vec3>& T = c.externalTorque();
+        for (auto& f : F) f.setZero();
+        for (auto& x : T) x.setZero();
+        for (chainForceModel& m : forces_) m.addForces(label(ci), c, F, T, h);
+    }
+    tauForces_ = GREAT;
+    for (const chainForceModel& m : forces_)
+    {
+        tauForces_ = min(tauForces_, m.relaxationTime());
+    }
+}
+
+
+void Foam::chainCloud::depositVolume()
+{
+    // each segment's volume spread over the cells its axis crosses: n
+    // equal shares at the midpoints of n equal parts of the axis, n >=
+    // 2 L/dx + 1 with dx the size of the cell of the mass centre
+    scalarField& a = alphap_->primitiveFieldRef();
+    a = 0;
+    const scalarField& V = mesh_.V();
+    const scalar depth = mesh_.bounds().max().z() - mesh_.bounds().min().z();
+    segmentVolume_ = 0;
+    label k = 0;
+    chainCells_.setSize(size());
+    for (const chainParcel& p : *this) chainCells_[k++] = p.cell();
+    k = 0;
+    for (const chainParcel& p : *this)
+    {
+        const Chain c(p.makeChain(dim_));
+        const label hint = p.cell();
+        const scalar dx = twoD() ? std::sqrt(V[hint]/depth) : std::cbrt(V[hint]);
+        for (int i = 0; i < c.nSegments(); ++i)
+        {
+            const SegmentProperties& sp = c.segment(i);
+            const int n = max(2, int(std::ceil(2*sp.length/dx)) + 1);
+            const scalar share = sp.volume()/n;
+            segmentVolume_ += sp.volume();
+            for (int j = 0; j < n; ++j)
+            {
+                const Vec3 x = c.centre(i) + ((j + 0.5)/n - 0.5)*sp.length*c.axis(i);
+                a[findCell(x, k)] += share;
+            }
+        }
+        ++k;
+    }
+    a /= V;
+    alphap_->correctBoundaryConditions();
+    if (smoothingLength_ > 0)
+    {
+        // one implicit diffusion step, conservative (zero-gradient walls):
+        // a Gaussian kernel of width ~ smoothingLength
+        fvScalarMatrix eq
+        (
+            fvm::Sp(dimensionedScalar("invArea", dimless/dimArea, 1.0), *alphap_)
+          - fvm::laplacian(dimensionedScalar("D", dimless, sqr(smoothingLength_)/2), *alphap_)
+         ==
+            dimensionedScalar("invArea", dimless/dimArea, 1.0)*(*alphap_)
+        );
+        eq.solve();
+    }
+    reduce(segmentVolume_, sumOp<scalar>());
+    clippedVolume_ = gSum(max(a - (1 - alphacMin_), scalar(0))*V);
+    if (clippedVolume_ > maxClippedFraction_*max(segmentVolume_, VSMALL))
+    {
+        FatalErrorInFunction
+            << "Time " << mesh_.time().timeName() << ": the solids volume "
+            << "fraction exceeds 1 - voidFractionFloor (" << 1 - alphacMin_
+            << ") so that " << clippedVolume_ << " m^3 ("
+            << 100*clippedVolume_/max(segmentVolume_, VSMALL) << " %) of the "
+            << segmentVolume_ << " m^3 of segments would be clipped, more "
+            << "than maxClippedFraction " << maxClippedFraction_ << " in "
+            << dict_.name() << nl << "    Lower voidFractionFloor, refine "
+            << "less, or set smoothingLength" << exit(FatalError);
+    }
+}
+
+
+Foam::tmp<Foam::fvVectorMatrix> Foam::chainCloud::SU(volVectorField& U) const
+{
+    const dimensionedScalar Dt(mesh_.time().deltaT());
+    volScalarField::Internal K
+    (
+        IOobject("UCoeff", mesh_.time().timeName(), mesh_),
+        mesh_,
+        dimensionedScalar(dimMass, Zero)
+    );
+    volVectorField::Internal I
+    (
+        IOobject("UTrans", mesh_.time().timeName(), mesh_),
+        mesh_,
+        dimensionedVector(dimMass*dimVelocity, Zero)
+    );
+    K.field() = UCoeff_;
+    I.field() = UTrans_;
+    return
+        I/(mesh_.V()*Dt)
+      - fvm::Sp(K/(mesh_.V()*Dt), U)
+      + K/(mesh_.V()*Dt)*U;
+}
+
+
 Foam::wordList Foam::chainCloud::exitPatchNames() const
 {
     wordList names;
@@ -461,7 +641,7 @@ Foam::wordList Foam::chainCloud::exitPatchNames() const
     {
         if
         (
-            pp.coupled() || isA<wallPolyPatch>(pp) || isA<emptyPolyPatch>(pp)
+            pp.coupled() || isWall(pp.index()) || isA<emptyPolyPatch>(pp)
          || isA<symmetryPolyPatch>(pp) || isA<symmetryPlanePolyPatch>(pp)
          || isA<wedgePolyPatch>(pp)
         )
@@ -615,7 +795,8 @@ Foam::chainCloud::chainCloud
 (
     const word& cloudName,
     const fvMesh& mesh,
-    const vector& g
+    const vector& g,
+    const carrierFields* carrier
 )
 :
     Cloud<chainParcel>(mesh, cloudName, false),
@@ -640,6 +821,10 @@ Foam::chainCloud::chainCloud
     ledger_(wordList(), wordList(), wordList()),
     nextChainId_(0),
     nCentresAtWall_(0),
+    tauForces_(GREAT),
+    carrier_(carrier ? new carrierFields(*carrier) : nullptr),
+    alphacMin_(0), maxClippedFraction_(0), smoothingLength_(0),
+    clippedVolume_(0), segmentVolume_(0),
     nSubsteps_(0), nIterations_(0), nContacts_(0),
     maxOverlap_(0), maxJointError_(0), cpuTime_(0)
 {
@@ -677,6 +862,22 @@ Foam::chainCloud::chainCloud
             << e.what() << exit(FatalIOError);
     }
 
+    // non-wall patches the chains bounce off
+    rebound_.setSize(mesh.boundaryMesh().size(), false);
+    for (const word& name : dict_.getOrDefault<wordList>("reboundPatches", wordList()))
+    {
+        const label patchi = mesh.boundaryMesh().findPatchID(name);
+        if (patchi < 0 || mesh.boundaryMesh()[patchi].coupled())
+        {
+            FatalIOErrorInFunction(dict_)
+                << "Entry 'reboundPatches': '" << name << "' is not an "
+                << "uncoupled patch" << nl << "    Valid patches: "
+                << mesh.boundaryMesh().names() << exit(FatalIOError);
+        }
+        rebound_[patchi] = true;
+    }
+    readCoupling();
+
     buildWalls();
     buildPeriodic();
     buildFlights();
@@ -691,6 +892,14 @@ Foam::chainCloud::chainCloud
         {
             injectors_.append(chainInjectionModel::New(inj.subDict(key), *this, key));
             injectorNames.append(key);
+        }
+    }
+    if (dict_.found("forceModels"))
+    {
+        const dictionary& fm = dict_.subDict("forceModels");
+        for (const word& key : fm.toc())
+        {
+            forces_.append(chainForceModel::New(fm.subDict(key), *this, key));
         }
     }
     if (dict_.found("cloudFunctions"))
@@ -745,6 +954,7 @@ Foam::chainCloud::chainCloud
     }
 
     readContactMemory();
+    if (coupled()) depositVolume();
 
     Info<< "Chain cloud " << cloudName << ": " << (twoD() ? "2D" : "3D")
         << ", " << returnReduce(size(), sumOp<label>()) << " chains, "
@@ -858,6 +1068,20 @@ void Foam::chainCloud::evolve()
         system_.clearChains();
         for (chainParcel* p : parcels) system_.addChain(p->makeChain(dim_));
     }
+    // external loads (the gas): sampled now, following the segments over
+    // the sub-steps, each sub-step at most half the loads' relaxation time
+    if (coupled())
+    {
+        UTrans_ = Zero;
+        UCoeff_ = Zero;
+    }
+    chainCells_.setSize(parcels.size());
+    forAll(parcels, k) chainCells_[k] = parcels[k]->cell();
+    if (forces_.size())
+    {
+        for (chainForceModel& m : forces_) m.prepare(system_.chains());
+        applyForces(0);
+    }
     system_.setTime(t0);
     const long steps0 = system_.statistics().totalSteps;
     nIterations_ = 0;
@@ -870,7 +1094,9 @@ void Foam::chainCloud::evolve()
         while (tEnd - system_.time() > 1e-12*dt)
         {
             scalar h = min(system_.stableTimeStep(), tEnd - system_.time());
+            if (forces_.size()) h = min(h, 0.5*tauForces_);
             if (tEnd - system_.time() - h < 0.01*h) h = tEnd - system_.time();
+            if (forces_.size()) applyForces(h);
             system_.step(h);
             const StepStatistics& s = system_.statistics();
             nIterations_ += s.iterations;
@@ -925,6 +1151,8 @@ void Foam::chainCloud::evolve()
         systemIds_.clear();
     }
 
+    if (coupled()) depositVolume();
+
     // ledger: every chain accounted for
     const chainLedger::entry e = inDomain();
     const scalar dm = ledger_.check(e, name());
@@ -966,6 +1194,13 @@ void Foam::chainCloud::info() const
         << returnReduce(maxJointError_, maxOp<scalar>()) << " L" << nl
         << "    Centres stopped at walls (total) = "
         << returnReduce(nCentresAtWall_, sumOp<label>()) << nl;
+    if (coupled())
+    {
+        Info<< "    Segment volume, clipped at floor = " << segmentVolume_
+            << ", " << clippedVolume_ << " m^3" << nl
+            << "    Solids fraction max             = "
+            << gMax(alphap_->primitiveField()) << nl;
+    }
     ledger_.report(Info, e);
 }
 

@@ -34,6 +34,15 @@ Description
         drum { type rotating; origin (0 0 0); axis (0 0 1); rpm 10; startTime 0.5; }
     }
     flights { wall drum; number 6; height 0.04; }   // optional
+    reboundPatches  (inlet);        // optional: non-wall patches the chains
+                                    // bounce off (a gas distributor)
+    forceModels     { ... }         // chainForceModel (e.g. slenderBodyDrag)
+    coupling                        // with a gas solver only
+    {
+        voidFractionFloor   0.3;    // lowest gas fraction, in (0, 1)
+        maxClippedFraction  0.01;   // clipped / total segment volume
+        smoothingLength     0;      // [m] diffusion of the solids fraction
+    }
     injectionModels { ... }         // chainInjectionModel
     cloudFunctions  { ... }         // chainCloudFunction
     \endverbatim
@@ -53,18 +62,31 @@ SourceFiles
 #include "fvMesh.H"
 #include "PtrList.H"
 #include "clockTime.H"
+#include "volFields.H"
+#include "fvMatricesFwd.H"
 
 namespace Foam
 {
 
 class chainInjectionModel;
 class chainCloudFunction;
+class chainForceModel;
 
 class chainCloud
 :
     public Cloud<chainParcel>
 {
 public:
+
+    //- The gas of a coupled solver (kinematic pressure p)
+    struct carrierFields
+    {
+        const volVectorField& U;
+        const volScalarField& rho;
+        const volScalarField& mu;
+        const volScalarField& alpha;
+        const volScalarField& p;
+    };
 
     //- Motion of a wall patch (rigid velocity field)
     struct wallMotion
@@ -102,6 +124,22 @@ private:
 
     PtrList<chainInjectionModel> injectors_;
     PtrList<chainCloudFunction> functions_;
+    PtrList<chainForceModel> forces_;
+    scalar tauForces_;
+
+    //- Non-wall patches the chains bounce off
+    boolList rebound_;
+
+    // Coupling with a gas (null in a pure DEM run)
+    autoPtr<carrierFields> carrier_;
+    scalar alphacMin_, maxClippedFraction_, smoothingLength_;
+    autoPtr<volScalarField> alphap_;
+    vectorField UTrans_;            // momentum given to the gas [kg m/s]
+    scalarField UCoeff_;            // its linearisation [kg]
+    scalar clippedVolume_, segmentVolume_;
+
+    //- Cell of each chain's mass centre, core order (search hints)
+    labelList chainCells_;
 
     //- Chain ids in the chain core's order at the last evolve: while they
     //  stay the same the contact memory (warm starts, tangential springs)
@@ -117,6 +155,9 @@ private:
     scalar maxOverlap_, maxJointError_, cpuTime_;
 
     void readParameters();
+    void readCoupling();
+    void applyForces(scalar h);
+    void depositVolume();
     void buildWalls();
     void buildPeriodic();
     bool faceWall
@@ -148,7 +189,8 @@ public:
     (
         const word& cloudName,
         const fvMesh& mesh,
-        const vector& g
+        const vector& g,
+        const carrierFields* carrier = nullptr
     );
 
     //- No copy
@@ -171,6 +213,25 @@ public:
         const chainCore::ChainSystem& system() const { return system_; }
         chainLedger& ledger() { return ledger_; }
         const chainLedger& ledger() const { return ledger_; }
+
+        //- Coupled with a gas solver?
+        bool coupled() const { return carrier_.valid(); }
+        const carrierFields& carrier() const { return *carrier_; }
+
+        //- Is patchi a wall for the chains (a wall patch or a rebound one)?
+        bool isWall(const label patchi) const;
+
+        //- Cell holding x, searched from the cell of chain chaini's mass
+        //  centre (core order); that cell if x is outside the mesh
+        label findCell(const chainCore::Vec3& x, const label chaini) const;
+
+        //- Momentum dI [kg m/s] given to the gas in celli, with the
+        //  implicit coefficient dK [kg] (d dI/d U_gas = -dK)
+        void addMomentumTransfer(const label celli, const vector& dI, scalar dK)
+        {
+            UTrans_[celli] += dI;
+            UCoeff_[celli] += dK;
+        }
 
         //- Motion of a wall patch (fixed if not listed)
         wallMotion motion(const word& patchName) const;
@@ -209,6 +270,16 @@ public:
 
         //- Advance by the carrier's time step
         void evolve();
+
+        //- Solids (segment) volume fraction, spread along the segments
+        const volScalarField& theta() const { return *alphap_; }
+
+        //- Floor of the gas fraction
+        scalar alphacMin() const { return alphacMin_; }
+
+        //- Semi-implicit momentum source on the gas of the last evolve
+        //  [N/m^3]: UTrans/(V Dt) - UCoeff/(V Dt) (U - U_old)
+        tmp<fvVectorMatrix> SU(volVectorField& U) const;
 
         //- Print a summary to Info
         void info() const;

@@ -189,6 +189,15 @@ bool Foam::chainParcel::hitPatch(chainCloud& cloud, trackingData& td)
         return true;
     }
 
+    if (cloud.isWall(patch()))
+    {
+        // a rebound patch (gas inlet): the chain core keeps the segments
+        // off it; a centre that reaches it by round-off stops there
+        cloud.centreAtWall();
+        stepFraction() = 1;
+        return true;
+    }
+
     // Any other patch is an exit: counted, then the chain is removed
     cloud.exitThroughPatch(*this, patch());
     td.keepParticle = false;

@@ -1,0 +1,145 @@
+// The gas: as DPMFoam's (continuousPhase from transportProperties), the
+// cloud: a chainCloud that sees the gas through chainCloud::carrierFields
+
+#include "readGravitationalAcceleration.H"
+
+const word continuousPhaseName
+(
+    IOdictionary
+    (
+        IOobject
+        (
+            "transportProperties",
+            runTime.constant(),
+            mesh,
+            IOobject::MUST_READ
+        )
+    ).get<word>("continuousPhase")
+);
+
+Info<< "Reading field U\n" << endl;
+volVectorField Uc
+(
+    IOobject
+    (
+        IOobject::groupName("U", continuousPhaseName),
+        runTime.timeName(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::AUTO_WRITE
+    ),
+    mesh
+);
+
+Info<< "Reading field p\n" << endl;
+volScalarField p
+(
+    IOobject
+    (
+        "p",
+        runTime.timeName(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::AUTO_WRITE
+    ),
+    mesh
+);
+
+surfaceScalarField phic
+(
+    IOobject
+    (
+        IOobject::groupName("phi", continuousPhaseName),
+        runTime.timeName(),
+        mesh,
+        IOobject::READ_IF_PRESENT,
+        IOobject::AUTO_WRITE
+    ),
+    linearInterpolate(Uc) & mesh.Sf()
+);
+
+label pRefCell = 0;
+scalar pRefValue = 0.0;
+setRefCell(p, pimple.dict(), pRefCell, pRefValue);
+mesh.setFluxRequired(p.name());
+
+singlePhaseTransportModel continuousPhaseTransport(Uc, phic);
+
+dimensionedScalar rhocValue
+(
+    IOobject::groupName("rho", continuousPhaseName),
+    dimDensity,
+    continuousPhaseTransport
+);
+
+volScalarField rhoc
+(
+    IOobject
+    (
+        rhocValue.name(),
+        runTime.timeName(),
+        mesh,
+        IOobject::NO_READ,
+        IOobject::NO_WRITE
+    ),
+    mesh,
+    rhocValue
+);
+
+volScalarField muc
+(
+    IOobject
+    (
+        IOobject::groupName("mu", continuousPhaseName),
+        runTime.timeName(),
+        mesh,
+        IOobject::NO_READ,
+        IOobject::NO_WRITE
+    ),
+    rhoc*continuousPhaseTransport.nu()
+);
+
+// the gas fraction: read on restart, otherwise from the chains below
+volScalarField alphac
+(
+    IOobject
+    (
+        IOobject::groupName("alpha", continuousPhaseName),
+        runTime.timeName(),
+        mesh,
+        IOobject::READ_IF_PRESENT,
+        IOobject::AUTO_WRITE
+    ),
+    mesh,
+    dimensionedScalar("one", dimless, 1.0),
+    zeroGradientFvPatchScalarField::typeName
+);
+
+const word cloudName(args.getOrDefault<word>("cloud", "chainCloud"));
+Info<< "\nConstructing chain cloud " << cloudName << endl;
+const chainCloud::carrierFields carrier{Uc, rhoc, muc, alphac, p};
+chainCloud cloud(cloudName, mesh, g.value(), &carrier);
+
+alphac = max(1.0 - cloud.theta(), cloud.alphacMin());
+alphac.correctBoundaryConditions();
+
+surfaceScalarField alphacf("alphacf", fvc::interpolate(alphac));
+
+surfaceScalarField alphaPhic
+(
+    IOobject::groupName("alphaPhi", continuousPhaseName),
+    alphacf*phic
+);
+
+autoPtr<PhaseIncompressibleTurbulenceModel<singlePhaseTransportModel>>
+continuousPhaseTurbulence
+(
+    PhaseIncompressibleTurbulenceModel<singlePhaseTransportModel>::New
+    (
+        alphac,
+        Uc,
+        alphaPhic,
+        phic,
+        continuousPhaseTransport
+    )
+);

@@ -1,0 +1,80 @@
+/*---------------------------------------------------------------------------*\
+  chainFoam: pressureGradient
+\*---------------------------------------------------------------------------*/
+
+#include "pressureGradient.H"
+#include "chainCloud.H"
+#include "fvcGrad.H"
+#include "addToRunTimeSelectionTable.H"
+
+namespace Foam
+{
+namespace chainForceModels
+{
+    defineTypeNameAndDebug(pressureGradient, 0);
+    addToRunTimeSelectionTable(chainForceModel, pressureGradient, dictionary);
+}
+}
+
+using namespace chainCore;
+
+
+Foam::chainForceModels::pressureGradient::pressureGradient
+(
+    const dictionary& dict,
+    chainCloud& owner,
+    const word& name
+)
+:
+    chainForceModel(dict, owner, name),
+    coupled_(owner.coupled()),
+    rho_(coupled_ ? 0 : dict.getCheck<scalar>("rhoGas", scalarMinMax::ge(0)))
+{}
+
+
+void Foam::chainForceModels::pressureGradient::prepare
+(
+    const std::vector<Chain>& chains
+)
+{
+    gradAt_.resize(chains.size());
+    if (coupled_)
+    {
+        const chainCloud::carrierFields& gas = owner_.carrier();
+        gradp_.reset(new volVectorField("gradp", gas.rho*fvc::grad(gas.p)));
+    }
+    const vector g0 = rho_*owner_.g();
+    for (size_t ci = 0; ci < chains.size(); ++ci)
+    {
+        const Chain& c = chains[ci];
+        gradAt_[ci].resize(c.nSegments());
+        for (int i = 0; i < c.nSegments(); ++i)
+        {
+            vector gp = g0;
+            if (coupled_)
+            {
+                gp = gradp_()[owner_.findCell(c.centre(i), label(ci))];
+            }
+            if (owner_.twoD()) gp.z() = 0;
+            gradAt_[ci][i] = Vec3(gp.x(), gp.y(), gp.z());
+        }
+    }
+}
+
+
+void Foam::chainForceModels::pressureGradient::addForces
+(
+    const label chaini,
+    const Chain& c,
+    std::vector<Vec3>& F,
+    std::vector<Vec3>&,
+    const scalar
+)
+{
+    for (int i = 0; i < c.nSegments(); ++i)
+    {
+        F[i] -= c.segment(i).volume()*gradAt_[chaini][i];
+    }
+}
+
+// ************************************************************************* //
