@@ -6,7 +6,7 @@ import os
 import re
 import numpy as np
 
-_num = r'[-+0-9.eE]+'
+_num = r'[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?'
 
 
 def _body(text):
@@ -115,3 +115,27 @@ def read_field_field(path):
             out.append(np.full(int(mm.group(3)), float(mm.group(4))))
     assert len(out) == n, (path, len(out), n)
     return out
+
+
+def read_vol(path, ncells=None):
+    """internalField of a volScalarField/volVectorField: (n,) or (n, 3)."""
+    with open(path) as f:
+        text = _body(f.read())
+    i = text.index('internalField')
+    rest = text[i + len('internalField'):]
+    m = re.match(r'\s*uniform\s*\(([^)]*)\)', rest)
+    if m:
+        v = np.array(re.findall(_num, m.group(1)), dtype=float)
+        return np.tile(v, (ncells or 1, 1))
+    m = re.match(r'\s*uniform\s*(' + _num + ')', rest)
+    if m:
+        return np.full(ncells or 1, float(m.group(1)))
+    m = re.search(r'(\d+)\s*\(', rest)
+    n = int(m.group(1))
+    j = m.end()
+    if rest[j:j + 50].lstrip().startswith('('):
+        end = rest.index(')\n)', j) + 1
+        vals = np.array(re.findall(_num, rest[j:end]), dtype=float)
+        return vals.reshape(n, -1)
+    end = rest.index(')', j)
+    return np.array(rest[j:end].split(), dtype=float)[:n]

@@ -1013,6 +1013,7 @@ bool Foam::chainCloud::addChain
         p->storeChain(c);
         p->chainId() = id;
         p->typeId() = typeId;
+        p->birthTime() = mesh_.time().value();
         addParticle(p);
         ledger_.injected(injector, p->mass());
     }
@@ -1023,6 +1024,45 @@ bool Foam::chainCloud::addChain
 void Foam::chainCloud::exitThroughPatch(const chainParcel& p, const label patchi)
 {
     ledger_.left(mesh_.boundaryMesh()[patchi].name(), p.mass());
+    exits_.append(scalar(p.chainId()));
+    exits_.append(scalar(patchi));
+    exits_.append(mesh_.time().value() - p.birthTime());
+    exits_.append(p.mass());
+}
+
+
+void Foam::chainCloud::writeExits()
+{
+    // collective: the exits of this step, gathered on the master
+    List<scalarList> all(Pstream::nProcs());
+    all[Pstream::myProcNo()] = exits_;
+    exits_.clear();
+    Pstream::gatherList(all);
+    if (!Pstream::master()) return;
+    label n = 0;
+    for (const scalarList& l : all) n += l.size();
+    if (!n && exitsFile_.valid()) return;
+    if (!exitsFile_.valid())
+    {
+        mkDir(outputDir("exits"));
+        exitsFile_.reset(new OFstream(outputDir("exits")/"exits.dat"));
+        exitsFile_()
+            << "# chains leaving the domain: time, chain id, patch, residence"
+            << " time (time since the chain entered) [s], mass [kg]" << nl
+            << "# time chainId patch residenceTime mass" << nl;
+    }
+    OFstream& os = exitsFile_();
+    const scalar t = mesh_.time().value();
+    for (const scalarList& l : all)
+    {
+        for (label i = 0; i + 3 < l.size(); i += 4)
+        {
+            os  << t << ' ' << label(l[i]) << ' '
+                << mesh_.boundaryMesh()[label(l[i + 1])].name() << ' '
+                << l[i + 2] << ' ' << l[i + 3] << nl;
+        }
+    }
+    os.flush();
 }
 
 
@@ -1157,6 +1197,7 @@ void Foam::chainCloud::evolve()
     const chainLedger::entry e = inDomain();
     const scalar dm = ledger_.check(e, name());
     ledger_.writeRow(outputDir("ledger"), t1, e);
+    writeExits();
     if (mag(dm) > 1e-9*max(e.m, SMALL))
     {
         WarningInFunction

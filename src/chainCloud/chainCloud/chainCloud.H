@@ -63,6 +63,7 @@ SourceFiles
 #include "PtrList.H"
 #include "clockTime.H"
 #include "volFields.H"
+#include "OFstream.H"
 #include "fvMatricesFwd.H"
 
 namespace Foam
@@ -147,6 +148,11 @@ private:
     labelList systemIds_;
 
     chainLedger ledger_;
+
+    //- Chains that left this step (id, patch, residence time, mass) and
+    //  their file (master)
+    DynamicList<scalar> exits_;
+    autoPtr<OFstream> exitsFile_;
     label nextChainId_;
     label nCentresAtWall_;
 
@@ -156,6 +162,7 @@ private:
 
     void readParameters();
     void readCoupling();
+    void writeExits();
     void applyForces(scalar h);
     void depositVolume();
     void buildWalls();

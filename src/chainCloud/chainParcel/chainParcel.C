@@ -35,6 +35,7 @@ Foam::chainParcel::chainParcel
     particle(mesh, position, celli),
     chainId_(-1),
     typeId_(0),
+    birthTime_(0),
     start_(Zero),
     displacement_(Zero)
 {}
@@ -52,6 +53,7 @@ Foam::chainParcel::chainParcel
     particle(mesh, coordinates, celli, tetFacei, tetPti),
     chainId_(-1),
     typeId_(0),
+    birthTime_(0),
     start_(Zero),
     displacement_(Zero)
 {}

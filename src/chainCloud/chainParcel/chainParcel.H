@@ -22,7 +22,7 @@ Description
       fields (one per segment or joint index k up to the longest chain;
       shorter chains repeat their last values), which decomposePar,
       reconstructPar, foamToVTK and ParaView all carry:
-        chainId typeId nSegments chainStart
+        chainId typeId birthTime nSegments chainStart
         U                                   mass-centre velocity
         segment<k>Length Diameter Density   [m] [m] [kg/m^3]
         segment<k>Qw, segment<k>Qxyz        orientation quaternion
@@ -69,6 +69,9 @@ class chainParcel
         //- Colour or injector tag (drum layers: 0 red, 1 green, 2 blue)
         label typeId_;
 
+        //- Time the chain entered the domain (injection or start)
+        scalar birthTime_;
+
         //- First end of the chain
         vector start_;
 
@@ -108,7 +111,7 @@ public:
         AddToPropertyList
         (
             particle,
-            " chainId typeId start displacement"
+            " chainId typeId birthTime start displacement"
             " (length) (diameter) (density) (stiffness) (damping)"
             " (quaternions) (speeds)"
         );
@@ -177,6 +180,8 @@ public:
             label& chainId() { return chainId_; }
             label typeId() const { return typeId_; }
             label& typeId() { return typeId_; }
+            scalar birthTime() const { return birthTime_; }
+            scalar& birthTime() { return birthTime_; }
             label nSegments() const { return length_.size(); }
             const scalarField& segmentLength() const { return length_; }
             const scalarField& segmentDiameter() const { return diameter_; }

@@ -19,13 +19,14 @@ Foam::chainParcel::chainParcel
     particle(mesh, is, readFields, newFormat),
     chainId_(-1),
     typeId_(0),
+    birthTime_(0),
     start_(Zero),
     displacement_(Zero)
 {
     if (readFields)
     {
         // The same token stream in ASCII and binary (parallel transfer)
-        is  >> chainId_ >> typeId_ >> start_ >> displacement_
+        is  >> chainId_ >> typeId_ >> birthTime_ >> start_ >> displacement_
             >> length_ >> diameter_ >> density_
             >> stiffness_ >> damping_ >> quaternions_ >> speeds_;
     }
@@ -58,6 +59,8 @@ void Foam::chainParcel::readFields(Cloud<chainParcel>& c)
     IOField<label> chainId(c.fieldIOobject("chainId", IOobject::MUST_READ), valid);
     c.checkFieldIOobject(c, chainId);
     IOField<label> typeId(c.fieldIOobject("typeId", IOobject::MUST_READ), valid);
+    // optional: absent in chains written before it existed (then 0)
+    IOField<scalar> birthTime(c.fieldIOobject("birthTime", IOobject::READ_IF_PRESENT), valid);
     c.checkFieldIOobject(c, typeId);
     IOField<label> nSeg(c.fieldIOobject("nSegments", IOobject::MUST_READ), valid);
     c.checkFieldIOobject(c, nSeg);
@@ -111,6 +114,7 @@ void Foam::chainParcel::readFields(Cloud<chainParcel>& c)
         }
         p.chainId_ = chainId[i];
         p.typeId_ = typeId[i];
+        p.birthTime_ = birthTime.size() == c.size() ? birthTime[i] : 0;
         p.start_ = start[i];
         p.length_.setSize(n);
         p.diameter_.setSize(n);
@@ -161,6 +165,7 @@ void Foam::chainParcel::writeFields(const Cloud<chainParcel>& c)
 
     IOField<label> chainId(c.fieldIOobject("chainId", IOobject::NO_READ), np);
     IOField<label> typeId(c.fieldIOobject("typeId", IOobject::NO_READ), np);
+    IOField<scalar> birthTime(c.fieldIOobject("birthTime", IOobject::NO_READ), np);
     IOField<label> nSeg(c.fieldIOobject("nSegments", IOobject::NO_READ), np);
     IOField<vector> start(c.fieldIOobject("chainStart", IOobject::NO_READ), np);
     IOField<vector> U(c.fieldIOobject("U", IOobject::NO_READ), np);
@@ -206,6 +211,7 @@ void Foam::chainParcel::writeFields(const Cloud<chainParcel>& c)
         const bool twoD = (p.speeds_.size() == 2 + n);
         chainId[i] = p.chainId_;
         typeId[i] = p.typeId_;
+        birthTime[i] = p.birthTime_;
         nSeg[i] = n;
         start[i] = p.start_;
         U[i] = vector(p.speeds_[0], p.speeds_[1], twoD ? 0 : p.speeds_[2]);
@@ -250,6 +256,7 @@ void Foam::chainParcel::writeFields(const Cloud<chainParcel>& c)
 
     chainId.write(valid);
     typeId.write(valid);
+    birthTime.write(valid);
     nSeg.write(valid);
     start.write(valid);
     U.write(valid);
@@ -272,6 +279,7 @@ Foam::Ostream& Foam::operator<<(Ostream& os, const chainParcel& p)
     os  << static_cast<const particle&>(p)
         << token::SPACE << p.chainId_
         << token::SPACE << p.typeId_
+        << token::SPACE << p.birthTime_
         << token::SPACE << p.start_
         << token::SPACE << p.displacement_
         << token::SPACE << p.length_

@@ -217,6 +217,14 @@ void Foam::chainForceModels::slenderBodyDrag::addForces
                 );
             }
         }
+        if (debug && chaini == 0 && h > 0)   // DebugSwitches { slenderBodyDrag 1; }
+        {
+            const Vec3 v = c.velocity(i);
+            Pout<< "slenderBodyDrag: chain 0 segment " << i << " gas "
+                << s[2*i].U.y() << " eps " << s[2*i].eps << " cell "
+                << s[2*i].cell << " v " << v.y() << " F " << Fi.y()
+                << " weight " << sp.mass()*9.81 << endl;
+        }
         F[i] += Fi;
         T[i] += Ti;
         // velocity relaxation time of the segment: m |w| / |F|
