@@ -57,18 +57,29 @@ void BroadPhase::buildFaces
     std::vector<std::pair<uint32_t, uint32_t>> entries;   // (bucket, face)
     size_t count = 0;
     std::vector<std::array<long, 6>> ranges(lo.size());
+    std::vector<bool> big(lo.size(), false);
+    fbig_.clear();
     for (size_t f = 0; f < lo.size(); ++f)
     {
         const Cell a = cellOf(lo[f] - Vec3::Constant(h));
         const Cell b = cellOf(hi[f] + Vec3::Constant(h));
         ranges[f] = {a.ix, a.iy, a.iz, b.ix, b.iy, b.iz};
-        count += size_t(b.ix - a.ix + 1)*size_t(b.iy - a.iy + 1)*size_t(b.iz - a.iz + 1);
+        const double cells =
+            double(b.ix - a.ix + 1)*double(b.iy - a.iy + 1)*double(b.iz - a.iz + 1);
+        if (cells > double(maxFaceCells))
+        {
+            big[f] = true;
+            fbig_.push_back(uint32_t(f));
+            continue;
+        }
+        count += size_t(cells);
     }
     const size_t nb = tableSize(count);
     fmask_ = nb - 1;
     entries.reserve(count);
     for (size_t f = 0; f < lo.size(); ++f)
     {
+        if (big[f]) continue;
         const auto& r = ranges[f];
         for (long iz = r[2]; iz <= r[5]; ++iz)
         for (long iy = r[1]; iy <= r[4]; ++iy)

@@ -13,7 +13,9 @@ Description
     density, with no tree and no allocation after the first call.
 
     Faces (walls) are inserted into every cell their bounds (grown by h)
-    overlap, so an item only needs its own cell to find them.
+    overlap, so an item only needs its own cell to find them. Faces that
+    would fill more than maxFaceCells cells (a wall much larger than the
+    segments) are kept in a short list that every item visits instead.
 
 \*---------------------------------------------------------------------------*/
 #ifndef chainCore_BroadPhase_H
@@ -71,7 +73,8 @@ private:
     std::vector<Cell> itemCell_;
 
     size_t fmask_ = 0;
-    std::vector<uint32_t> fstart_, fitem_;
+    std::vector<uint32_t> fstart_, fitem_, fbig_;
+    static constexpr size_t maxFaceCells = 256;
 };
 
 
@@ -109,6 +112,7 @@ void BroadPhase::forEachPair(F&& f) const
 template<class F>
 void BroadPhase::forEachFace(const Vec3& x, F&& f) const
 {
+    for (const uint32_t k : fbig_) f(k);
     if (fitem_.empty()) return;
     const Cell c = cellOf(x);
     const size_t b = bucket(c.ix, c.iy, c.iz, fmask_);

@@ -182,13 +182,13 @@ rho = 1.205
 pw = P[P[:, 0] >= t0]
 dp = rho*pw[:, 1].mean() - rho*9.81*H if len(pw) else np.nan
 g = 9.81
-depth = None
+depth = 0.02  # slab depth of blockMeshDict (D)
 try:
     pts = open('constant/polyMesh/points').read()
 except Exception:
     pts = None
 print('pressure drop (inlet - outlet, less the gas head): %.2f Pa; solids weight per area %.2f Pa' % (
-      dp, m_in[win].mean()*g/(W*0.01)))
+      dp, m_in[win].mean()*g/(W*depth)))
 
 # ---- steady state: chains in the riser over the two halves of the window
 half = t[win][len(t[win])//2]

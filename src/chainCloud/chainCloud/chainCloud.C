@@ -580,19 +580,7 @@ void Foam::chainCloud::depositVolume()
     }
     a /= V;
     alphap_->correctBoundaryConditions();
-    if (smoothingLength_ > 0)
-    {
-        // one implicit diffusion step, conservative (zero-gradient walls):
-        // a Gaussian kernel of width ~ smoothingLength
-        fvScalarMatrix eq
-        (
-            fvm::Sp(dimensionedScalar("invArea", dimless/dimArea, 1.0), *alphap_)
-          - fvm::laplacian(dimensionedScalar("D", dimless, sqr(smoothingLength_)/2), *alphap_)
-         ==
-            dimensionedScalar("invArea", dimless/dimArea, 1.0)*(*alphap_)
-        );
-        eq.solve();
-    }
+    smooth(*alphap_);
     reduce(segmentVolume_, sumOp<scalar>());
     clippedVolume_ = gSum(max(a - (1 - alphacMin_), scalar(0))*V);
     if (clippedVolume_ > maxClippedFraction_*max(segmentVolume_, VSMALL))
@@ -610,27 +598,57 @@ void Foam::chainCloud::depositVolume()
 }
 
 
+template<class Type>
+void Foam::chainCloud::smooth
+(
+    GeometricField<Type, fvPatchField, volMesh>& f
+) const
+{
+    // one implicit diffusion step (f - f0) = (l^2/2) lap(f): conservative
+    // with zero-gradient walls, a Gaussian kernel of width ~ l (Sun & Xiao
+    // 2015, Int. J. Multiphase Flow 72 233)
+    if (smoothingLength_ <= 0) return;
+    const dimensionedScalar one("invArea", dimless/dimArea, 1.0);
+    fvMatrix<Type> eq
+    (
+        fvm::Sp(one, f)
+      - fvm::laplacian(dimensionedScalar("D", dimless, sqr(smoothingLength_)/2), f)
+     ==
+        one*f
+    );
+    eq.solve();
+}
+
+
 Foam::tmp<Foam::fvVectorMatrix> Foam::chainCloud::SU(volVectorField& U) const
 {
     const dimensionedScalar Dt(mesh_.time().deltaT());
-    volScalarField::Internal K
+    // momentum and coefficient per volume, smoothed like the solids
+    // fraction (the reaction of a fibre spreads over the gas around it)
+    volScalarField K
     (
         IOobject("UCoeff", mesh_.time().timeName(), mesh_),
         mesh_,
-        dimensionedScalar(dimMass, Zero)
+        dimensionedScalar("zero", dimMass/dimVolume, 0.0),
+        zeroGradientFvPatchScalarField::typeName
     );
-    volVectorField::Internal I
+    volVectorField I
     (
         IOobject("UTrans", mesh_.time().timeName(), mesh_),
         mesh_,
-        dimensionedVector(dimMass*dimVelocity, Zero)
+        dimensionedVector("zero", dimMass*dimVelocity/dimVolume, Zero),
+        zeroGradientFvPatchVectorField::typeName
     );
-    K.field() = UCoeff_;
-    I.field() = UTrans_;
+    K.primitiveFieldRef() = UCoeff_/mesh_.V().field();
+    I.primitiveFieldRef() = UTrans_/mesh_.V().field();
+    K.correctBoundaryConditions();
+    I.correctBoundaryConditions();
+    smooth(K);
+    smooth(I);
     return
-        I/(mesh_.V()*Dt)
-      - fvm::Sp(K/(mesh_.V()*Dt), U)
-      + K/(mesh_.V()*Dt)*U;
+        I()/Dt
+      - fvm::Sp(K()/Dt, U)
+      + K()/Dt*U;
 }
 
 

@@ -42,6 +42,7 @@ Description
         voidFractionFloor   0.3;    // lowest gas fraction, in (0, 1)
         maxClippedFraction  0.01;   // clipped / total segment volume
         smoothingLength     0;      // [m] diffusion of the solids fraction
+                                    // and of the momentum exchange
     }
     injectionModels { ... }         // chainInjectionModel
     cloudFunctions  { ... }         // chainCloudFunction
@@ -165,6 +166,8 @@ private:
     void writeExits();
     void applyForces(scalar h);
     void depositVolume();
+    template<class Type>
+    void smooth(GeometricField<Type, fvPatchField, volMesh>& f) const;
     void buildWalls();
     void buildPeriodic();
     bool faceWall

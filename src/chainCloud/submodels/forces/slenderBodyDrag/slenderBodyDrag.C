@@ -47,6 +47,7 @@ Foam::chainForceModels::slenderBodyDrag::slenderBodyDrag
             "voidageCorrection", dict, voidageCorrection::none
         )
     ),
+    inertialTorque_(dict.getOrDefault<bool>("inertialTorque", true)),
     tauMin_(GREAT)
 {
     if (!coupled_ && owner.twoD() && mag(U_.z()) > SMALL)
@@ -224,6 +225,23 @@ void Foam::chainForceModels::slenderBodyDrag::addForces
                 << s[2*i].U.y() << " eps " << s[2*i].eps << " cell "
                 << s[2*i].cell << " v " << v.y() << " F " << Fi.y()
                 << " weight " << sp.mass()*9.81 << endl;
+        }
+        if (inertialTorque_)
+        {
+            // fluid inertia turns a segment broadside to its slip:
+            // T = -5 pi/24 rho |w|^2 L^3 (t.w^)(t x w^)/(ln p)^2 (Khayat &
+            // Cox 1989, J. Fluid Mech. 209 435), slip at the segment centre
+            const sample& s0 = s[2*i];
+            const sample& s1 = s[2*i + 1];
+            const Vec3 w = 0.5*(s0.U + s1.U) - c.velocity(i);
+            const scalar wn = w.norm();
+            if (wn > VSMALL)
+            {
+                const Vec3 wh = w/wn;
+                const scalar lnp = std::log(max(sp.length/sp.diameter, 2.0));
+                Ti -= (5*constant::mathematical::pi/24*0.5*(s0.rho + s1.rho)*wn*wn
+                    *std::pow(sp.length, 3)/sqr(lnp)*t.dot(wh))*t.cross(wh);
+            }
         }
         F[i] += Fi;
         T[i] += Ti;

@@ -35,6 +35,14 @@ Description
                                   1.3 is unverified and would make the
                                   axial drag exceed the normal one)
 
+    Fluid inertia turns a segment broadside to its slip w (the cross-flow
+    forces alone exert no torque in a uniform slip, so a fibre aligned with
+    an updraft would never turn): with cos theta = t.w/|w|,
+        T = -5 pi/24 rho |w|^2 L^3 cos theta (t x w/|w|)/(ln p)^2
+    (Khayat & Cox 1989, J. Fluid Mech. 209 435; slender body, small
+    Re_L; used here at all Re as the leading orientation effect).
+    inertialTorque false switches it off.
+
     Dense suspensions (voidageCorrection, gas fraction eps at the point):
         none            the isolated cylinder (default)
         WenYu           force x eps^-2.65        (Wen & Yu 1966)
@@ -57,6 +65,7 @@ Description
     {
         type              slenderBodyDrag;
         voidageCorrection none;     // none | WenYu | DiFelice | GidaspowErgun
+        inertialTorque    true;     // turn broadside (Khayat & Cox)
         // pure DEM (no gas solved): a uniform gas
         rhoGas  1.2;  muGas 1.8e-5;  Ugas (0 0 0);
     }
@@ -102,6 +111,7 @@ private:
     scalar rho_, mu_;
     vector U_;
     voidageCorrection correction_;
+    bool inertialTorque_;
     scalar tauMin_;
 
     //- Per chain (core order), 2 samples per segment
