@@ -1030,8 +1030,12 @@ double ChainSystem::substep(double hMax)
     {
         for (const int k : pseudoChains_) chains_[k].speedsRef() -= uSave_[k];
     }
-    for (Wall& w : walls_) w.advance(h);
-    if (!walls_.empty()) facesDirty_ = true;
+    for (Wall& w : walls_)
+    {
+        if (!w.moves()) continue;
+        w.advance(h);
+        facesDirty_ = true;         // moved faces go back into the grid
+    }
     t_ += h;
     stats_.h = h;
 

@@ -476,9 +476,21 @@ Foam::label Foam::chainCloud::findCell(const Vec3& xv, const label chaini) const
     if (hint >= 0)
     {
         if (mesh_.pointInCell(x, hint, polyMesh::FACE_PLANES)) return hint;
-        for (const label nbr : mesh_.cellCells()[hint])
+        // the cell of the mass centre, its face neighbours, theirs
+        const labelListList& cc = mesh_.cellCells();
+        for (const label nbr : cc[hint])
         {
             if (mesh_.pointInCell(x, nbr, polyMesh::FACE_PLANES)) return nbr;
+        }
+        for (const label nbr : cc[hint])
+        {
+            for (const label nbr2 : cc[nbr])
+            {
+                if (nbr2 != hint && mesh_.pointInCell(x, nbr2, polyMesh::FACE_PLANES))
+                {
+                    return nbr2;
+                }
+            }
         }
     }
     const label celli = mesh_.findCell(x, polyMesh::CELL_TETS);
