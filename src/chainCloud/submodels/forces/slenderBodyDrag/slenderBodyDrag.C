@@ -218,10 +218,10 @@ void Foam::chainForceModels::slenderBodyDrag::addForces
                 );
             }
         }
-        if (debug && chaini == 0 && h > 0)   // DebugSwitches { slenderBodyDrag 1; }
+        if (debug && h > 0 && (debug > 1 ? c.velocity(i).norm() < 0.01 : chaini == 0))   // DebugSwitches { slenderBodyDrag 1; } (2: slow segments)
         {
             const Vec3 v = c.velocity(i);
-            Pout<< "slenderBodyDrag: chain 0 segment " << i << " gas "
+            Pout<< "slenderBodyDrag: chain " << chaini << " segment " << i << " axis " << t.x() << " " << t.y() << " gas "
                 << s[2*i].U.y() << " eps " << s[2*i].eps << " cell "
                 << s[2*i].cell << " v " << v.y() << " F " << Fi.y()
                 << " weight " << sp.mass()*9.81 << endl;
