@@ -182,13 +182,10 @@ rho = 1.205
 pw = P[P[:, 0] >= t0]
 dp = rho*pw[:, 1].mean() - rho*9.81*H if len(pw) else np.nan
 g = 9.81
-depth = 0.02  # slab depth of blockMeshDict (D)
-try:
-    pts = open('constant/polyMesh/points').read()
-except Exception:
-    pts = None
-print('pressure drop (inlet - outlet, less the gas head): %.2f Pa; solids weight per area %.2f Pa' % (
-      dp, m_in[win].mean()*g/(W*depth)))
+import re
+depth = float(re.search(r'\bD\s+([0-9.eE+-]+);', open('system/blockMeshDict').read()).group(1))  # slab depth
+Wa = m_in[win].mean()*g/(W*depth)
+print('pressure drop (inlet - outlet, less the gas head): %.4g Pa; solids weight per area %.4g Pa' % (dp, Wa))
 
 # ---- steady state: chains in the riser over the two halves of the window
 half = t[win][len(t[win])//2]
@@ -201,6 +198,7 @@ with open('riserSummary.dat', 'w') as f:
     for k, v in (('chainsInRiser_mean', n_in[win].mean()), ('solidsFraction_mean', amean),
                  ('outflow_chains_per_s', flux_out), ('residenceTime_mean_s', res.mean() if res.size else np.nan),
                  ('residenceTime_little_s', little), ('pressureDrop_Pa', dp),
+                 ('solidsWeightPerArea_Pa', Wa),
                  ('steadyChange', steady)) + tuple(cl.items()):
         f.write('%s %.6g\n' % (k, v))
 
