@@ -123,6 +123,10 @@ chainCloud cloud(cloudName, mesh, g.value(), &carrier);
 alphac = max(1.0 - cloud.theta(), cloud.alphacMin());
 alphac.correctBoundaryConditions();
 
+// track the old time of alphac from the start: the first step (also after a
+// restart) then sees ddt(alpha) from the written value, as a continuous run
+alphac.oldTime();
+
 surfaceScalarField alphacf("alphacf", fvc::interpolate(alphac));
 
 surfaceScalarField alphaPhic
