@@ -81,7 +81,6 @@ nx, ny = len(xs), len(ys)
 ix = np.searchsorted(xs, x.round(9)); iy = np.searchsorted(ys, y.round(9))
 dx, dy = xs[1] - xs[0], ys[1] - ys[0]
 W, H = xs[-1] + dx/2, ys[-1] + dy/2
-grid = lambda v: (lambda g: (g.__setitem__((iy, ix), v), g)[1])(np.full((ny, nx), np.nan))
 frames = np.full((len(ts), ny, nx), np.nan)
 frames[:, iy, ix] = A
 print('solids fraction series: %d frames, %.3g - %.3g s, %d x %d cells' % (len(ts), ts[0], ts[-1], nx, ny))

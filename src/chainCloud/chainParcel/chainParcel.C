@@ -193,10 +193,8 @@ bool Foam::chainParcel::hitPatch(chainCloud& cloud, trackingData& td)
 
     if (cloud.isWall(patch()))
     {
-        // a rebound patch (gas inlet): the chain core keeps the segments
-        // off it; a centre that reaches it by round-off stops there
-        cloud.centreAtWall();
-        stepFraction() = 1;
+        // a rebound patch (gas inlet): treated as a wall
+        hitWallPatch(cloud, td);
         return true;
     }
 

@@ -93,7 +93,7 @@ public:
     ) = 0;
 
     //- Shortest velocity relaxation time m|w|/|F| this model gave a
-    //  segment in the last addForces calls [s]
+    //  segment since the last prepare [s]
     virtual scalar relaxationTime() const { return GREAT; }
 };
 

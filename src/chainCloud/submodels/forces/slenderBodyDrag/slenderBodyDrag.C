@@ -192,6 +192,7 @@ void Foam::chainForceModels::slenderBodyDrag::addForces
         const scalar ds = 0.5*sp.length;          // Gauss weight
         Vec3 Fi = Vec3::Zero(), Ti = Vec3::Zero();
         scalar wMax = 0;
+        Vec3 wMean = Vec3::Zero();      // the slip at the centre (linear in s)
         for (int k = 0; k < 2; ++k)
         {
             const sample& sk = s[2*i + k];
@@ -205,6 +206,7 @@ void Foam::chainForceModels::slenderBodyDrag::addForces
             Fi += f;
             Ti += r.cross(f);
             wMax = max(wMax, w.norm());
+            wMean += 0.5*w;
             if (coupled_ && h > 0)
             {
                 // reaction on the gas over the sub-step, and its
@@ -218,28 +220,18 @@ void Foam::chainForceModels::slenderBodyDrag::addForces
                 );
             }
         }
-        if (debug && h > 0 && (debug > 1 ? c.velocity(i).norm() < 0.01 : chaini == 0))   // DebugSwitches { slenderBodyDrag 1; } (2: slow segments)
-        {
-            const Vec3 v = c.velocity(i);
-            Pout<< "slenderBodyDrag: chain " << chaini << " segment " << i << " axis " << t.x() << " " << t.y() << " gas "
-                << s[2*i].U.y() << " eps " << s[2*i].eps << " cell "
-                << s[2*i].cell << " v " << v.y() << " F " << Fi.y()
-                << " weight " << sp.mass()*9.81 << endl;
-        }
         if (inertialTorque_)
         {
             // fluid inertia turns a segment broadside to its slip:
             // T = -5 pi/24 rho |w|^2 L^3 (t.w^)(t x w^)/(ln p)^2 (Khayat &
             // Cox 1989, J. Fluid Mech. 209 435), slip at the segment centre
-            const sample& s0 = s[2*i];
-            const sample& s1 = s[2*i + 1];
-            const Vec3 w = 0.5*(s0.U + s1.U) - c.velocity(i);
-            const scalar wn = w.norm();
+            const scalar wn = wMean.norm();
             if (wn > VSMALL)
             {
-                const Vec3 wh = w/wn;
+                const Vec3 wh = wMean/wn;
                 const scalar lnp = std::log(max(sp.length/sp.diameter, 2.0));
-                Ti -= (5*constant::mathematical::pi/24*0.5*(s0.rho + s1.rho)*wn*wn
+                const scalar rho = 0.5*(s[2*i].rho + s[2*i + 1].rho);
+                Ti -= (5*constant::mathematical::pi/24*rho*wn*wn
                     *std::pow(sp.length, 3)/sqr(lnp)*t.dot(wh))*t.cross(wh);
             }
         }
