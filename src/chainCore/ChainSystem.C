@@ -3,6 +3,7 @@
 \*---------------------------------------------------------------------------*/
 
 #include "ChainSystem.H"
+#include <tuple>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -289,11 +290,14 @@ void ChainSystem::findCandidates(double maxGap)
             if (i >= nReal) std::swap(a, b);
             if (b >= nReal)
             {
+                // segment a against the image of segment k: the same
+                // physical pair as k against a's image (shift negated),
+                // which is listed too only when a has an image: keep both
+                // orientations in one canonical form, duplicates go below
                 const auto& im = images_[b - nReal];
-                // the same pair appears once more with the roles swapped
-                if (im.first <= a) return;
                 code = im.second;
                 b = im.first;
+                if (b < a) { std::swap(a, b); code = -code; }
             }
             const auto& oi = owner_[a];
             const auto& oj = owner_[b];
@@ -312,6 +316,31 @@ void ChainSystem::findCandidates(double maxGap)
             }
         }
     );
+
+    if (!images_.empty())
+    {
+        // a pair across a periodic plane can be found from both sides
+        std::sort
+        (
+            candidates_.begin(), candidates_.end(),
+            [](const Candidate& x, const Candidate& y)
+            {
+                return std::tie(x.a, x.b, x.shift) < std::tie(y.a, y.b, y.shift);
+            }
+        );
+        candidates_.erase
+        (
+            std::unique
+            (
+                candidates_.begin(), candidates_.end(),
+                [](const Candidate& x, const Candidate& y)
+                {
+                    return x.a == y.a && x.b == y.b && x.shift == y.shift;
+                }
+            ),
+            candidates_.end()
+        );
+    }
 
     // faces are numbered among walls of kind face, in wall order
     std::vector<int> faceWall;

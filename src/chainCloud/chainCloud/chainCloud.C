@@ -316,6 +316,8 @@ void Foam::chainCloud::buildPeriodic()
         for (const point& x : mesh_.points()) lo = min(lo, x & n);
         reduce(lo, minOp<scalar>());
         system_.addPeriodic(toVec3(shift), toVec3(lo*n));
+        periodicShift_.append(shift);
+        periodicLo_.append(lo);
         Info<< "    periodic across " << cpp.name() << " and "
             << cpp.neighbPatchName() << ": shift " << shift << endl;
     }
@@ -471,6 +473,14 @@ Foam::label Foam::chainCloud::findCell(const Vec3& xv, const label chaini) const
 {
     point x(xv.x(), xv.y(), xv.z());
     if (twoD()) x.z() = zMid_;
+    forAll(periodicShift_, k)
+    {
+        // wrap a point beyond a periodic pair back into the domain
+        const vector& s = periodicShift_[k];
+        const scalar L = mag(s);
+        const scalar xi = ((x & s)/L - periodicLo_[k])/L;
+        x -= std::floor(xi)*s;
+    }
     const label hint =
         chaini >= 0 && chaini < chainCells_.size() ? chainCells_[chaini] : -1;
     if (hint >= 0)
@@ -1096,6 +1106,48 @@ void Foam::chainCloud::writeExits()
 }
 
 
+void Foam::chainCloud::subStepCollapsed
+(
+    scalar hStable,
+    scalar left,
+    const labelList& ids
+) const
+{
+    // name the chain and the quantity that drove the sub-step to nothing
+    const std::vector<Chain>& chains = system_.chains();
+    label worst = -1;
+    scalar vMax = -1;
+    word what = "speed";
+    for (size_t ci = 0; ci < chains.size(); ++ci)
+    {
+        const Chain& c = chains[ci];
+        if (!c.speeds().allFinite() || !c.massCentre().allFinite())
+        {
+            worst = label(ci);
+            what = "non-finite state";
+            break;
+        }
+        for (int i = 0; i < c.nSegments(); ++i)
+        {
+            const scalar v =
+                c.velocity(i).norm() + c.omega(i).norm()*0.5*c.segment(i).length;
+            if (v > vMax) { vMax = v; worst = label(ci); }
+        }
+    }
+    label id = -1;
+    if (worst >= 0 && worst < ids.size()) id = ids[worst];
+    FatalErrorInFunction
+        << "Time " << mesh_.time().timeName() << ": the chain sub-step "
+        << "collapsed (" << left << " s of the step left; stable step of the "
+        << "chain core " << hStable << " s, half the loads' relaxation time "
+        << 0.5*tauForces_ << " s)." << nl << "    Chain " << id << " (local "
+        << worst << "): " << what;
+    if (what == "speed") FatalError<< " " << vMax << " m/s";
+    FatalError<< nl << "    Reduce deltaT or maxDeltaT, or check the forces "
+        << "and the contact stiffness in " << dict_.name() << exit(FatalError);
+}
+
+
 void Foam::chainCloud::evolve()
 {
     const Time& rt = mesh_.time();
@@ -1163,9 +1215,14 @@ void Foam::chainCloud::evolve()
         const scalar tEnd = t0 + dt;
         while (tEnd - system_.time() > 1e-12*dt)
         {
-            scalar h = min(system_.stableTimeStep(), tEnd - system_.time());
+            const scalar hStable = system_.stableTimeStep();
+            scalar h = min(hStable, tEnd - system_.time());
             if (forces_.size()) h = min(h, 0.5*tauForces_);
             if (tEnd - system_.time() - h < 0.01*h) h = tEnd - system_.time();
+            if (!(h > 1e-9*dt))
+            {
+                subStepCollapsed(hStable, tEnd - system_.time(), ids);
+            }
             if (forces_.size()) applyForces(h);
             system_.step(h);
             const StepStatistics& s = system_.statistics();

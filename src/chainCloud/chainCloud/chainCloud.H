@@ -143,6 +143,11 @@ private:
     //- Cell of each chain's mass centre, core order (search hints)
     labelList chainCells_;
 
+    //- Translational periodic pairs: shift vectors and the domain's low
+    //  end along each (points beyond a cyclic are wrapped into the mesh)
+    DynamicList<vector> periodicShift_;
+    DynamicList<scalar> periodicLo_;
+
     //- Chain ids in the chain core's order at the last evolve: while they
     //  stay the same the contact memory (warm starts, tangential springs)
     //  carries over, and it is written for restarts
@@ -165,6 +170,7 @@ private:
     void readCoupling();
     void writeExits();
     void applyForces(scalar h);
+    void subStepCollapsed(scalar hStable, scalar left, const labelList& ids) const;
     void depositVolume();
     template<class Type>
     void smooth(GeometricField<Type, fvPatchField, volMesh>& f) const;
