@@ -5,6 +5,7 @@
 #include "pressureGradient.H"
 #include "chainCloud.H"
 #include "fvcGrad.H"
+#include "fvcDdt.H"
 #include "addToRunTimeSelectionTable.H"
 
 namespace Foam
@@ -41,7 +42,16 @@ void Foam::chainForceModels::pressureGradient::prepare
     if (coupled_)
     {
         const chainCloud::carrierFields& gas = owner_.carrier();
-        gradp_.reset(new volVectorField("gradp", gas.rho*fvc::grad(gas.p)));
+        // the undisturbed flow's pressure gradient rho (g - DU/Dt)
+        const dimensionedVector g("g", dimAcceleration, owner_.g());
+        gradp_.reset
+        (
+            new volVectorField
+            (
+                "gradpUndisturbed",
+                gas.rho*(g - fvc::ddt(gas.U) - (gas.U & fvc::grad(gas.U)))
+            )
+        );
     }
     const vector g0 = rho_*owner_.g();
     for (size_t ci = 0; ci < chains.size(); ++ci)

@@ -5,19 +5,24 @@ Class
     Foam::chainForceModels::pressureGradient
 
 Description
-    Pressure-gradient (and buoyancy) force on each segment,
-        F = -V_seg grad(p_gas),
-    with the torque about the segment centre zero (uniform gradient over
-    the segment). With the coupled solver grad p is the gas's (rho times
-    the gradient of the kinematic pressure, which includes the hydrostatic
-    part) sampled in the cell of the segment centre; in a pure DEM run the
-    gas is still and grad p = rhoGas g, which is Archimedes' buoyancy.
-    Its reaction is not sent to the gas: the gas momentum equation (as in
-    DPMFoam) already carries the whole pressure gradient.
+    Pressure-gradient (and buoyancy) force on each segment: the force of
+    the undisturbed gas's pressure field on the segment's volume,
+        F = -V_seg grad(p_u),   grad(p_u) = rho (g - DU/Dt),
+    with DU/Dt = dU/dt + (U . grad)U the gas's material acceleration in the
+    cell of the segment centre (Maxey & Riley 1983, Phys. Fluids 26 883;
+    OpenFOAM's pressureGradientForce plus the buoyancy of its gravityForce).
+    In still gas this is Archimedes' buoyancy -rho V g. The torque about the
+    segment centre is zero (uniform over the segment).
+    Why not the gas's own grad p: the coupled solver's gas momentum equation
+    (DPMFoam's) carries the whole pressure gradient, -grad p, and the drag
+    reaction; grad p then includes the drag the gas gives to the fibres, so
+    -V grad p on the fibres would count that drag a second time (in a bed
+    of gas fraction alpha it would carry a share 1 - alpha of the weight
+    and the bed pressure drop would fall short of the bed weight by it).
+    Its reaction is not sent to the gas.
     \verbatim
     buoyancy { type pressureGradient; rhoGas 1.2; }   // rhoGas: pure DEM only
     \endverbatim
-
 \*---------------------------------------------------------------------------*/
 
 #ifndef chainForceModels_pressureGradient_H
