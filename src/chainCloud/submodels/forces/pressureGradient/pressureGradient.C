@@ -5,7 +5,6 @@
 #include "pressureGradient.H"
 #include "chainCloud.H"
 #include "fvcGrad.H"
-#include "fvcDdt.H"
 #include "addToRunTimeSelectionTable.H"
 
 namespace Foam
@@ -42,14 +41,17 @@ void Foam::chainForceModels::pressureGradient::prepare
     if (coupled_)
     {
         const chainCloud::carrierFields& gas = owner_.carrier();
-        // the undisturbed flow's pressure gradient rho (g - DU/Dt)
+        // the undisturbed flow's pressure gradient rho (g - DU/Dt), with
+        // the convective acceleration only: the chains move at the start
+        // of the gas step, before the gas's new velocity is known (and a
+        // restart has no old-time gas velocity to difference)
         const dimensionedVector g("g", dimAcceleration, owner_.g());
         gradp_.reset
         (
             new volVectorField
             (
                 "gradpUndisturbed",
-                gas.rho*(g - fvc::ddt(gas.U) - (gas.U & fvc::grad(gas.U)))
+                gas.rho*(g - (gas.U & fvc::grad(gas.U)))
             )
         );
     }

@@ -8,9 +8,11 @@ Description
     Pressure-gradient (and buoyancy) force on each segment: the force of
     the undisturbed gas's pressure field on the segment's volume,
         F = -V_seg grad(p_u),   grad(p_u) = rho (g - DU/Dt),
-    with DU/Dt = dU/dt + (U . grad)U the gas's material acceleration in the
-    cell of the segment centre (Maxey & Riley 1983, Phys. Fluids 26 883;
-    OpenFOAM's pressureGradientForce plus the buoyancy of its gravityForce).
+    with DU/Dt the gas's material acceleration in the cell of the segment
+    centre, taken as its convective part (U . grad)U (the chains move at the
+    start of the gas step, before the new gas velocity is known; a
+    quasi-steady gas) (Maxey & Riley 1983, Phys. Fluids 26 883; OpenFOAM's
+    pressureGradientForce plus the buoyancy of its gravityForce).
     In still gas this is Archimedes' buoyancy -rho V g. The torque about the
     segment centre is zero (uniform over the segment).
     Why not the gas's own grad p: the coupled solver's gas momentum equation
