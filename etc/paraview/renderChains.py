@@ -133,6 +133,14 @@ for t, path in chosen:
     view.CameraViewUp = [0, 1, 0]
     view.CameraParallelProjection = 1
     view.ResetCamera(False)
+    b = (foam if foam is not None else r).GetDataInformation().GetBounds()
+    cx, cy = 0.5*(b[0] + b[1]), 0.5*(b[2] + b[3])
+    view.CameraFocalPoint = [cx, cy, 0.5*(b[4] + b[5])]
+    view.CameraPosition = [cx, cy, b[5] + 10*max(b[1] - b[0], b[3] - b[2])]
+    # fill the picture with the domain
+    view.CameraParallelScale = 0.53*max(b[3] - b[2], (b[1] - b[0])*a.height/a.width)
+    Render(view)
+    view.CameraParallelScale = 0.53*max(b[3] - b[2], (b[1] - b[0])*a.height/a.width)
     Render(view)
     out = '%s_%g.png' % (a.out, t)
     SaveScreenshot(out, view, ImageResolution=[a.width, a.height])
