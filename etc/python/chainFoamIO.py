@@ -2,6 +2,7 @@
 
 Used by the tutorials' plotting and checking scripts; numpy only.
 """
+import glob
 import os
 import re
 import numpy as np
@@ -139,3 +140,22 @@ def read_vol(path, ncells=None):
         return vals.reshape(n, -1)
     end = rest.index(')', j)
     return np.array(rest[j:end].split(), dtype=float)[:n]
+
+
+def read_ledger(case='.', cloud='chainCloud'):
+    """The ledger time series of a run (all restarts joined, the first row
+    of a repeated time kept): a dict of arrays keyed by the header's columns
+    (time, n_initial, n_injected_<model>, n_inDomain, m_inDomain,
+    n_left_<patch>, n_removed_<reason>, ...)."""
+    rows, hdr = [], None
+    for f in sorted(glob.glob(os.path.join(case, 'postProcessing', 'lagrangian', cloud,
+                                           'ledger', '*', 'ledger.dat')),
+                    key=lambda p: float(os.path.basename(os.path.dirname(p)))):
+        for l in open(f):
+            if l.startswith('# time'):
+                hdr = l.split()[1:]
+            elif not l.startswith('#') and l.strip():
+                rows.append([float(x) for x in l.split()])
+    L = np.array(rows)
+    L = L[np.unique(L[:, 0], return_index=True)[1]]
+    return {k: L[:, i] for i, k in enumerate(hdr)}

@@ -164,20 +164,54 @@ void ChainSystem::indexSegments()
 
 // * * * * * * * * * * * * * * * Time step  * * * * * * * * * * * * * * * * //
 
-double ChainSystem::maxPointSpeed() const
+double ChainSystem::fastestChain(int& chain, bool& finite) const
 {
     double v = 0;
-    for (const Chain& c : chains_)
+    chain = -1;
+    finite = true;
+    for (size_t k = 0; k < chains_.size(); ++k)
     {
+        const Chain& c = chains_[k];
         for (int i = 0; i < c.nSegments(); ++i)
         {
-            v = std::max
-            (
-                v,
-                c.velocity(i).norm() + c.omega(i).norm()*0.5*c.segment(i).length
-            );
+            const double vi =
+                c.velocity(i).norm() + c.omega(i).norm()*0.5*c.segment(i).length;
+            if (!std::isfinite(vi))
+            {
+                if (finite) chain = int(k);
+                finite = false;
+            }
+            else if (finite && (vi > v || chain < 0))
+            {
+                v = vi;
+                chain = int(k);
+            }
+            else if (vi > v)
+            {
+                v = vi;
+            }
         }
     }
+    return v;
+}
+
+
+Vec3 ChainSystem::wrap(Vec3 x) const
+{
+    for (const Periodic& q : periodic_)
+    {
+        const double L = q.hi - q.lo;
+        x -= std::floor((q.n.dot(x) - q.lo)/L)*q.shift;
+    }
+    return x;
+}
+
+
+double ChainSystem::maxPointSpeed() const
+{
+    int fastest;
+    bool finite;
+    double v = fastestChain(fastest, finite);
     for (const Wall& w : walls_)
     {
         if (w.moves())

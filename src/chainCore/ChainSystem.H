@@ -136,6 +136,15 @@ public:
     void addPeriodic(const Vec3& shift, const Vec3& point);
     int nPeriodic() const { return int(periodic_.size()); }
 
+    //- A point taken back into the periodic domain (unchanged without
+    //  periodic directions)
+    Vec3 wrap(Vec3 x) const;
+
+    //- Largest finite speed of a point of a chain, |v| + |omega| L/2 over
+    //  its segments, and the chain having it (-1 without chains); finite is
+    //  false when some chain's speed is not finite, chain is then the first
+    double fastestChain(int& chain, bool& finite) const;
+
     //- Remove every chain (walls stay); the contact memory goes with them
     void clearChains();
 

@@ -316,8 +316,6 @@ void Foam::chainCloud::buildPeriodic()
         for (const point& x : mesh_.points()) lo = min(lo, x & n);
         reduce(lo, minOp<scalar>());
         system_.addPeriodic(toVec3(shift), toVec3(lo*n));
-        periodicShift_.append(shift);
-        periodicLo_.append(lo);
         Info<< "    periodic across " << cpp.name() << " and "
             << cpp.neighbPatchName() << ": shift " << shift << endl;
     }
@@ -473,13 +471,11 @@ Foam::label Foam::chainCloud::findCell(const Vec3& xv, const label chaini) const
 {
     point x(xv.x(), xv.y(), xv.z());
     if (twoD()) x.z() = zMid_;
-    forAll(periodicShift_, k)
+    if (system_.nPeriodic())
     {
-        // wrap a point beyond a periodic pair back into the domain
-        const vector& s = periodicShift_[k];
-        const scalar L = mag(s);
-        const scalar xi = ((x & s)/L - periodicLo_[k])/L;
-        x -= std::floor(xi)*s;
+        // a point beyond a periodic pair, back into the domain
+        const Vec3 w = system_.wrap(Vec3(x.x(), x.y(), x.z()));
+        x = point(w.x(), w.y(), w.z());
     }
     const label hint =
         chaini >= 0 && chaini < chainCells_.size() ? chainCells_[chaini] : -1;
@@ -1114,26 +1110,10 @@ void Foam::chainCloud::subStepCollapsed
 ) const
 {
     // name the chain and the quantity that drove the sub-step to nothing
-    const std::vector<Chain>& chains = system_.chains();
-    label worst = -1;
-    scalar vMax = -1;
-    word what = "speed";
-    for (size_t ci = 0; ci < chains.size(); ++ci)
-    {
-        const Chain& c = chains[ci];
-        if (!c.speeds().allFinite() || !c.massCentre().allFinite())
-        {
-            worst = label(ci);
-            what = "non-finite state";
-            break;
-        }
-        for (int i = 0; i < c.nSegments(); ++i)
-        {
-            const scalar v =
-                c.velocity(i).norm() + c.omega(i).norm()*0.5*c.segment(i).length;
-            if (v > vMax) { vMax = v; worst = label(ci); }
-        }
-    }
+    int worst;
+    bool finite;
+    const scalar vMax = system_.fastestChain(worst, finite);
+    const word what(finite ? "speed" : "non-finite state");
     label id = -1;
     if (worst >= 0 && worst < ids.size()) id = ids[worst];
     FatalErrorInFunction

@@ -143,11 +143,6 @@ private:
     //- Cell of each chain's mass centre, core order (search hints)
     labelList chainCells_;
 
-    //- Translational periodic pairs: shift vectors and the domain's low
-    //  end along each (points beyond a cyclic are wrapped into the mesh)
-    DynamicList<vector> periodicShift_;
-    DynamicList<scalar> periodicLo_;
-
     //- Chain ids in the chain core's order at the last evolve: while they
     //  stay the same the contact memory (warm starts, tangential springs)
     //  carries over, and it is written for restarts
