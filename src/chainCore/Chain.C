@@ -531,4 +531,105 @@ double Chain::springRate() const
     return r;
 }
 
+// * * * * * * * * * * * * * * * * Exchange * * * * * * * * * * * * * * * * //
+
+namespace
+{
+    void put(std::vector<double>& o, const Vec3& v)
+    {
+        o.push_back(v.x()); o.push_back(v.y()); o.push_back(v.z());
+    }
+    Vec3 getVec(const double*& p)
+    {
+        const Vec3 v(p[0], p[1], p[2]);
+        p += 3;
+        return v;
+    }
+}
+
+
+void Chain::pack(std::vector<double>& out) const
+{
+    out.push_back(double(int(dim_)));
+    out.push_back(double(int(root_)));
+    out.push_back(double(nSegments()));
+    out.push_back(rigid_ ? 1.0 : 0.0);
+    for (const SegmentProperties& s : seg_)
+    {
+        out.push_back(s.length); out.push_back(s.diameter); out.push_back(s.density);
+    }
+    for (const JointProperties& j : joints_)
+    {
+        out.push_back(j.stiffness); out.push_back(j.damping);
+    }
+    out.push_back(rootSpring_.stiffness);
+    out.push_back(rootSpring_.damping);
+    put(out, rootDirection_);
+    packState(out);
+}
+
+
+Chain Chain::unpack(const double*& p)
+{
+    const Dimension dim = Dimension(int(p[0]));
+    const RootCondition root = RootCondition(int(p[1]));
+    const int N = int(p[2]);
+    const bool rigid = p[3] != 0;
+    p += 4;
+    std::vector<SegmentProperties> segs(N);
+    for (SegmentProperties& s : segs)
+    {
+        s.length = p[0]; s.diameter = p[1]; s.density = p[2];
+        p += 3;
+    }
+    Chain c(dim, segs, root);
+    for (JointProperties& j : c.joints_)
+    {
+        j.stiffness = p[0]; j.damping = p[1];
+        p += 2;
+    }
+    c.rootSpring_.stiffness = p[0];
+    c.rootSpring_.damping = p[1];
+    p += 2;
+    c.rootDirection_ = getVec(p);
+    c.setRigid(rigid);
+    c.unpackState(p);
+    return c;
+}
+
+
+void Chain::packState(std::vector<double>& out) const
+{
+    put(out, xb_);
+    for (const Quat& q : q_)
+    {
+        out.push_back(q.w()); out.push_back(q.x()); out.push_back(q.y()); out.push_back(q.z());
+    }
+    out.insert(out.end(), u_.data(), u_.data() + u_.size());
+    out.insert(out.end(), a_.data(), a_.data() + a_.size());
+    for (const auto* L : {&Fext_, &Text_, &Fcon_, &Tcon_})
+    {
+        for (const Vec3& v : *L) put(out, v);
+    }
+}
+
+
+void Chain::unpackState(const double*& p)
+{
+    xb_ = getVec(p);
+    for (Quat& q : q_)
+    {
+        q = Quat(p[0], p[1], p[2], p[3]);
+        p += 4;
+    }
+    std::copy(p, p + nDofs_, u_.data()); p += nDofs_;
+    std::copy(p, p + nDofs_, a_.data()); p += nDofs_;
+    for (auto* L : {&Fext_, &Text_, &Fcon_, &Tcon_})
+    {
+        for (Vec3& v : *L) v = getVec(p);
+    }
+    updateKinematics();
+    updateMass();
+}
+
 } // namespace chainCore

@@ -197,6 +197,19 @@ public:
         //- Throws InputError on an unphysical chain
         void check() const;
 
+    // Exchange (ghost copies of chains owned by another processor)
+
+        //- The whole chain (structure, state, accelerations and loads) as
+        //  numbers appended to out; unpack reads it back bit for bit
+        void pack(std::vector<double>& out) const;
+        static Chain unpack(const double*& p);
+
+        //- Only the state, the accelerations and the loads, for a chain of
+        //  the same structure; unpackState updates the kinematics and the
+        //  mass matrix and keeps the packed accelerations
+        void packState(std::vector<double>& out) const;
+        void unpackState(const double*& p);
+
 
 private:
 

@@ -80,6 +80,78 @@ void ChainSystem::clearChains()
 }
 
 
+void ChainSystem::replaceChains
+(
+    std::vector<Chain> chains,
+    const std::vector<int>& oldIndex
+)
+{
+    if (oldIndex.size() != chains.size())
+    {
+        throw InputError("replaceChains: one old index per new chain expected");
+    }
+    auto firsts = [](const std::vector<Chain>& cs)
+    {
+        std::vector<uint64_t> f(cs.size() + 1, 0);
+        for (size_t k = 0; k < cs.size(); ++k) f[k + 1] = f[k] + cs[k].nSegments();
+        return f;
+    };
+    const std::vector<uint64_t> oldFirst = firsts(chains_), newFirst = firsts(chains);
+    const uint64_t oldN = oldFirst.back(), newN = newFirst.back();
+    std::vector<int> newOf(chains_.size(), -1);
+    for (size_t k = 0; k < chains.size(); ++k)
+    {
+        const int o = oldIndex[k];
+        if (o >= 0 && o < int(chains_.size())
+         && chains_[o].nSegments() == chains[k].nSegments())
+        {
+            newOf[o] = int(k);
+        }
+    }
+    // segment (or wall) number, old to new; false: not kept
+    auto mapNumber = [&](uint64_t s, uint64_t& out)
+    {
+        if (s >= oldN)
+        {
+            const uint64_t w = s - oldN;
+            if (w >= walls_.size()) return false;
+            out = newN + w;
+            return true;
+        }
+        const size_t c = size_t
+        (
+            std::upper_bound(oldFirst.begin(), oldFirst.end(), s) - oldFirst.begin() - 1
+        );
+        if (newOf[c] < 0) return false;
+        out = newFirst[newOf[c]] + (s - oldFirst[c]);
+        return true;
+    };
+    auto remap = [&](std::unordered_map<uint64_t, Vec3>& m)
+    {
+        std::unordered_map<uint64_t, Vec3> out;
+        out.reserve(m.size());
+        for (const auto& kv : m)
+        {
+            const uint64_t a = kv.first >> 36;
+            const uint64_t b = (kv.first >> 4) & 0xffffffffULL;
+            const uint64_t f = kv.first & 15;
+            uint64_t na, nb;
+            if (a >= oldN || !mapNumber(a, na) || !mapNumber(b, nb)) continue;
+            if (b < oldN && nb <= na) continue;         // the pair changed order
+            out.emplace((na << 36) | (nb << 4) | f, kv.second);
+        }
+        m.swap(out);
+    };
+    remap(specCache_);
+    remap(impactCache_);
+    remap(history_);
+    contacts_.clear();
+    chains_ = std::move(chains);
+    indexDirty_ = true;
+    dirty_ = true;
+}
+
+
 void ChainSystem::clearContactMemory()
 {
     specCache_.clear();

@@ -147,6 +147,12 @@ public:
 
     //- Remove every chain (walls stay); the contact memory goes with them
     void clearChains();
+        //- Replace the chains by others, keeping the contact memory (warm
+        //  starts, tangential history) of every pair whose chains are kept:
+        //  oldIndex[k] is the present index of new chain k, or -1 for a
+        //  chain that is new. Pairs that change order, and contacts through
+        //  periodic images, start afresh.
+        void replaceChains(std::vector<Chain> chains, const std::vector<int>& oldIndex);
 
     //- Forget warm-start impulses and tangential springs
     void clearContactMemory();

@@ -1,0 +1,138 @@
+// Chains exchanged between processors: a packed chain comes back bit for
+// bit (a ghost copy steps exactly as its original), and replacing the
+// chains of a system (chains leaving, arriving, reordered) keeps the
+// contact memory of the pairs that stay, so a resting bed continues as if
+// nothing had happened
+
+#include "TestHelpers.H"
+#include <random>
+
+using namespace testing_chain;
+
+namespace
+{
+    Chain movingChain(Dimension dim, int n, unsigned seed)
+    {
+        std::mt19937 rng(seed);
+        std::uniform_real_distribution<double> U(-1, 1);
+        Chain c = Chain::uniform(dim, n, rod(0.004, 8e-4));
+        std::vector<Vec3> axes;
+        for (int i = 0; i < n; ++i)
+        {
+            axes.push_back(Vec3(1, 0.3*U(rng), dim == Dimension::three ? 0.3*U(rng) : 0));
+        }
+        c.setAxes(Vec3(0.01*U(rng), 0.02, 0), axes);
+        c.setAllJoints({1e-6, 1e-9});
+        VecX u(c.nDofs());
+        for (int k = 0; k < u.size(); ++k) u(k) = U(rng);
+        c.setSpeeds(u);
+        for (auto& f : c.externalForce()) f = Vec3(U(rng), U(rng), 0)*1e-4;
+        return c;
+    }
+
+    bool sameState(const Chain& a, const Chain& b)
+    {
+        std::vector<double> pa, pb;
+        a.pack(pa);
+        b.pack(pb);
+        return pa == pb;
+    }
+}
+
+
+TEST(Exchange, PackedChainComesBackBitForBit)
+{
+    for (const Dimension dim : {Dimension::two, Dimension::three})
+    {
+        Chain c = movingChain(dim, 4, 3);
+        c.computeAcceleration(Vec3(0, -9.81, 0));
+        std::vector<double> buf;
+        c.pack(buf);
+        const double* p = buf.data();
+        const Chain d = Chain::unpack(p);
+        EXPECT_EQ(p, buf.data() + buf.size()) << "unpack reads what pack wrote";
+        EXPECT_TRUE(sameState(c, d));
+        for (int i = 0; i < c.nSegments(); ++i)
+        {
+            EXPECT_EQ(c.centre(i), d.centre(i));
+            EXPECT_EQ(c.velocity(i), d.velocity(i));
+        }
+        EXPECT_EQ(c.acceleration(), d.acceleration());
+        EXPECT_EQ(c.inverseMass(), d.inverseMass());
+    }
+}
+
+
+TEST(Exchange, GhostRefreshedFromItsStateStepsLikeTheOriginal)
+{
+    // two systems step one falling chain; in the second the chain is
+    // replaced before every step by the state packed from the first, as a
+    // processor refreshes a ghost: both stay identical to the last bit
+    SystemParameters p = params2D();
+    ChainSystem a(p), b(p);
+    a.addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
+    b.addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
+    a.addChain(movingChain(Dimension::two, 3, 7));
+    b.addChain(movingChain(Dimension::two, 3, 7));
+    a.update();
+    b.update();
+    for (int k = 0; k < 400; ++k)
+    {
+        std::vector<double> s;
+        a.chains()[0].packState(s);
+        const double* q = s.data();
+        b.chains()[0].unpackState(q);
+        a.step(1e-4);
+        b.step(1e-4);
+    }
+    EXPECT_GT(a.statistics().totalImpacts, 0) << "the chain reached the floor";
+    EXPECT_TRUE(sameState(a.chains()[0], b.chains()[0]));
+}
+
+
+TEST(Exchange, ReplacedChainsKeepTheirContactMemory)
+{
+    // A rod sticks on an incline (tan 15 deg < mu = 0.5), held by the
+    // tangential spring of the soft contact. The chains are then replaced:
+    // a new chain comes first, so every segment and wall number shifts.
+    // With its history kept the rod stays put; started afresh (clearChains)
+    // its tangential spring is rebuilt from zero and it creeps by about the
+    // spring's stretch m g sin(th)/k_t before it sticks again.
+    const double th = 15*pi/180;
+    const Vec3 n(-std::sin(th), std::cos(th), 0);
+    const Vec3 down(-std::cos(th), -std::sin(th), 0);
+    auto incline = [&](ChainSystem& sys)
+    {
+        sys.addWall(Wall::plane(Vec3::Zero(), n));
+        const SegmentProperties s = rod(0.01, 5e-4);
+        Chain c = Chain::uniform(Dimension::two, 2, s);
+        c.setStraight(s.radius()*n + 0.01*down, -down);
+        sys.addChain(c);
+        sys.advance(0.1);                       // settle and stick
+    };
+    SystemParameters p = params2D("linearSpringDashpot");
+    p.contact.friction = 0.5;
+    p.contact.restitution = 0.3;
+    p.contact.stiffness = 50;
+    ChainSystem kept(p), lost(p);
+    incline(kept);
+    incline(lost);
+    Chain other = Chain::uniform(Dimension::two, 3, rod(0.004, 8e-4));
+    other.setStraight(Vec3(0.5, 0.5, 0), Vec3::UnitX());    // far away, falling
+    const Chain rodK = kept.chains()[0], rodL = lost.chains()[0];
+    kept.replaceChains({other, rodK}, {-1, 0});
+    lost.clearChains();
+    lost.addChain(other);
+    lost.addChain(rodL);
+    const Vec3 x0 = rodK.centre(0);
+    kept.advance(0.05);
+    lost.advance(0.05);
+    const double dK = (kept.chains()[1].centre(0) - x0).dot(down);
+    const double dL = (lost.chains()[1].centre(0) - x0).dot(down);
+    // spring stretch that holds the rod: m g sin(th) shared by its two
+    // contacts (one per segment), each with k_t = (2/7) k_n
+    const double m = rodK.mass();
+    const double stretch = m*9.81*std::sin(th)/(2*p.contact.tangentialStiffnessRatio*p.contact.stiffness);
+    EXPECT_GT(dL, 0.3*stretch) << "afresh the rod creeps (" << dL << " m)";
+    EXPECT_LT(std::abs(dK), 0.01*stretch) << "kept, it stays (" << dK << " m)";
+}
