@@ -53,6 +53,9 @@ public:
     const Vec3& normal() const { return n_; }
     const std::vector<Vec3>& vertices() const { return v_; }
     bool moves() const { return moves_; }
+    const Vec3& linearVelocity() const { return V_; }
+    const Vec3& angularVelocity() const { return Omega_; }
+    const Vec3& rotationCentre() const { return C_; }
 
     //- A free-standing plate (a flight) is hit from both sides: the
     //  contact normal then follows the side the segment is on. A face of a

@@ -206,10 +206,96 @@ void Foam::chainCloud::buildWalls()
             Wall w;
             if (!faceWall(pp, facei, pts, w)) continue;
             w.tag = patchi;
-            patchWalls_[patchi].append(system_.addWall(w));
+            if (Pstream::parRun())
+            {
+                // placed in the global order by shareWalls
+                patchWalls_[patchi].append(-1);
+                localWalls_.push_back(w);
+            }
+            else
+            {
+                patchWalls_[patchi].append(system_.addWall(w));
+            }
             patchWallFaces_[patchi].append(facei);
         }
     }
+    shareWalls(true);
+}
+
+
+void Foam::chainCloud::shareWalls(const bool first)
+{
+    // In parallel every processor holds every wall face: a chain near a
+    // processor boundary touches faces on the other side of it. The
+    // processors' own faces come first in patchWalls_, then the others' in
+    // processor order.
+    if (!Pstream::parRun()) return;
+    const label me = Pstream::myProcNo();
+    size_t nextLocal = 0;
+    for (const label patchi : wallPatches_)
+    {
+        const label nLocal = patchWallFaces_[patchi].size();
+        List<scalarList> all(Pstream::nProcs());
+        DynamicList<scalar> mine;
+        for (label k = 0; k < nLocal; ++k)
+        {
+            const Wall& w = first
+              ? localWalls_[nextLocal++]
+              : system_.walls()[patchWalls_[patchi][k]];
+            mine.append(w.vertices().size());
+            for (const Vec3& v : w.vertices()) { mine.append(v.x()); mine.append(v.y()); mine.append(v.z()); }
+            for (const Vec3* v : {&w.normal(), &w.linearVelocity(), &w.angularVelocity(), &w.rotationCentre()})
+            {
+                mine.append(v->x()); mine.append(v->y()); mine.append(v->z());
+            }
+            mine.append(w.moves() ? 1 : 0);
+        }
+        all[me].transfer(mine);
+        Pstream::gatherList(all);
+        Pstream::scatterList(all);
+        // every processor holds the walls in the same order: processor by
+        // processor (the chain core's results do not depend on who owns a
+        // chain)
+        label next = nLocal;
+        forAll(all, proci)
+        {
+            if (proci == me)
+            {
+                if (first)
+                {
+                    for (label k = 0; k < nLocal; ++k)
+                    {
+                        patchWalls_[patchi][k] =
+                            system_.addWall(localWalls_[nextLocal - nLocal + k]);
+                    }
+                }
+                continue;
+            }
+            const scalarList& d = all[proci];
+            label i = 0;
+            while (i < d.size())
+            {
+                const label nv = label(d[i++]);
+                std::vector<Vec3> verts(nv);
+                for (Vec3& v : verts) { v = Vec3(d[i], d[i + 1], d[i + 2]); i += 3; }
+                Vec3 vec[4];
+                for (Vec3& v : vec) { v = Vec3(d[i], d[i + 1], d[i + 2]); i += 3; }
+                const bool moves = d[i++] != 0;
+                Wall w = Wall::face(verts, vec[0]);
+                w.setMotion(vec[1], vec[2], vec[3], moves);
+                w.tag = patchi;
+                if (first)
+                {
+                    patchWalls_[patchi].append(system_.addWall(w));
+                }
+                else
+                {
+                    system_.setWall(patchWalls_[patchi][next++], w);
+                }
+            }
+        }
+    }
+    localWalls_.clear();
 }
 
 
@@ -270,7 +356,7 @@ void Foam::chainCloud::moveWalls(scalar dt)
         const polyPatch& pp = pbm[patchi];
         const wallMotion& m = motions_[pp.name()];
         const bool on = t >= m.startTime - SMALL;
-        forAll(patchWalls_[patchi], k)
+        forAll(patchWallFaces_[patchi], k)
         {
             const label facei = patchWallFaces_[patchi][k];
             Wall w;
@@ -288,6 +374,7 @@ void Foam::chainCloud::moveWalls(scalar dt)
             system_.setWall(patchWalls_[patchi][k], w);
         }
     }
+    shareWalls(false);
 }
 
 
@@ -299,17 +386,16 @@ void Foam::chainCloud::buildPeriodic()
         if (!isA<cyclicPolyPatch>(pp)) continue;
         const cyclicPolyPatch& cpp = refCast<const cyclicPolyPatch>(pp);
         if (!cpp.owner()) continue;
-        if (!cpp.separated() || cpp.size() == 0)
+        if (cpp.size() && !cpp.separated() && !cpp.parallel())
         {
-            if (cpp.size() && !cpp.parallel())
-            {
-                FatalErrorInFunction
-                    << "Cyclic patch " << cpp.name() << ": only translational "
-                    << "cyclics are supported by " << name() << exit(FatalError);
-            }
-            continue;
+            FatalErrorInFunction
+                << "Cyclic patch " << cpp.name() << ": only translational "
+                << "cyclics are supported by " << name() << exit(FatalError);
         }
-        vector shift = cpp.separation()[0];
+        // in parallel a processor may hold none of the patch's faces
+        vector shift = (cpp.separated() && cpp.size()) ? cpp.separation()[0] : Zero;
+        reduce(shift, maxMagSqrOp<vector>());
+        if (magSqr(shift) == 0) continue;
         // the domain's extent along the shift, from the mesh points
         const vector n = shift/mag(shift);
         scalar lo = GREAT;
@@ -545,8 +631,9 @@ void Foam::chainCloud::readCoupling()
 
 void Foam::chainCloud::applyForces(scalar h)
 {
+    // the owned chains; the ghosts take their owners' loads (chainHalo)
     std::vector<Chain>& chains = system_.chains();
-    for (size_t ci = 0; ci < chains.size(); ++ci)
+    for (label ci = 0; ci < nOwned_; ++ci)
     {
         Chain& c = chains[ci];
         std::vector<Vec3>& F = c.externalForce();
@@ -770,6 +857,9 @@ void Foam::chainCloud::writeContactMemory() const
     const ChainSystem::ContactMemory m = system_.contactMemory();
     dictionary d;
     d.add("chainIds", systemIds_);
+    labelList nSeg(system_.chains().size());
+    forAll(nSeg, k) nSeg[k] = system_.chains()[k].nSegments();
+    d.add("nSegments", nSeg);
     const std::pair<const char*, const std::vector<std::pair<uint64_t, Vec3>>*> parts[3] =
     {
         {"speculative", &m.speculative}, {"impact", &m.impact},
@@ -803,9 +893,13 @@ void Foam::chainCloud::readContactMemory()
     if (!io.typeHeaderOk<IOdictionary>(true)) return;
     IOdictionary d(io);
     const labelList ids(d.get<labelList>("chainIds"));
-    // only valid for the same chains in the same order (not after
-    // decomposePar, reconstructPar or a change of the chains)
-    if (ids != parcelIds()) return;
+    // written for the chain core's chains of that time (parallel: with the
+    // ghosts); the chains found here take their memory along (the first
+    // step maps it to the chains then, see buildSystem)
+    labelList nSeg(ids.size(), -1);
+    if (d.found("nSegments")) nSeg = d.get<labelList>("nSegments");
+    Map<const chainParcel*> here(2*size());
+    for (const chainParcel& p : *this) here.insert(p.chainId(), &p);
     ChainSystem::ContactMemory m;
     std::vector<std::pair<uint64_t, Vec3>>* parts[3] =
         {&m.speculative, &m.impact, &m.history};
@@ -819,7 +913,26 @@ void Foam::chainCloud::readContactMemory()
             s.get<vectorField>("value")
         );
     }
-    for (chainParcel& p : *this) system_.addChain(p.makeChain(dim_));
+    std::vector<Chain> chains;
+    forAll(ids, k)
+    {
+        const auto it = here.cfind(ids[k]);
+        if (it.found())
+        {
+            chains.push_back(it.val()->makeChain(dim_));
+        }
+        else if (nSeg[k] > 0)
+        {
+            // a ghost then, or a chain now elsewhere: a placeholder of its
+            // size keeps the numbering of the memory
+            chains.push_back(Chain::uniform(dim_, nSeg[k], SegmentProperties()));
+        }
+        else
+        {
+            return;                     // an old file: start afresh
+        }
+    }
+    system_.replaceChains(std::move(chains), std::vector<int>(ids.size(), -1));
     system_.setContactMemory(m);
     systemIds_ = ids;
 }
@@ -854,6 +967,8 @@ Foam::chainCloud::chainCloud
     params_(),
     system_(SystemParameters()),
     flightRadius_(0), flightHeight_(0), flightZmin_(0), flightZmax_(0),
+    nOwned_(0),
+    nGhosts_(0),
     ledger_(wordList(), wordList(), wordList()),
     nextChainId_(0),
     nCentresAtWall_(0),
@@ -914,6 +1029,7 @@ Foam::chainCloud::chainCloud
     }
     readCoupling();
 
+    if (Pstream::parRun()) halo_.reset(new chainHalo(mesh_));
     buildWalls();
     buildPeriodic();
     buildFlights();
@@ -1102,6 +1218,79 @@ void Foam::chainCloud::writeExits()
 }
 
 
+void Foam::chainCloud::buildSystem
+(
+    const DynamicList<chainParcel*>& parcels,
+    const scalar dt
+)
+{
+    // the chain core's chains: the parcels' in order, then (in parallel)
+    // the ghosts of the neighbours' chains near the processor boundaries
+    std::vector<Chain> chains;
+    chains.reserve(parcels.size());
+    DynamicList<label> ids(parcels.size());
+    for (const chainParcel* p : parcels)
+    {
+        chains.push_back(p->makeChain(dim_));
+        ids.append(p->chainId());
+    }
+    nOwned_ = parcels.size();
+    nGhosts_ = 0;
+    if (halo_.valid())
+    {
+        // reach (chainHalo): the longest chain, two diameters, a face and
+        // the distance two chains can close over the step
+        scalar L = 0, d = 0, v = 0;
+        for (const Chain& c : chains)
+        {
+            scalar l = 0;
+            for (int i = 0; i < c.nSegments(); ++i)
+            {
+                l += c.segment(i).length;
+                d = max(d, c.segment(i).diameter);
+                v = max(v, c.velocity(i).norm() + 0.5*c.segment(i).length*c.omega(i).norm());
+            }
+            L = max(L, l);
+        }
+        reduce(L, maxOp<scalar>());
+        reduce(d, maxOp<scalar>());
+        reduce(v, maxOp<scalar>());
+        if (!std::isfinite(v)) v = 0;   // the step's guard names the chain
+        const scalar reach = L + 2*d + halo_->faceSize() + 2*v*dt;
+        std::vector<Chain> ghosts;
+        DynamicList<label> ghostIds;
+        halo_->exchange(chains, ids, reach, nOwned_, ghosts, ghostIds);
+        nGhosts_ = ghosts.size();
+        for (Chain& g : ghosts) chains.push_back(std::move(g));
+        ids.append(ghostIds);
+    }
+    if
+    (
+        ids.size() == systemIds_.size() && UList<label>(ids) == systemIds_
+     && label(system_.chains().size()) == ids.size()
+    )
+    {
+        // the same chains: the contact memory stays as it is
+        forAll(ids, k) system_.setChain(k, chains[k]);
+    }
+    else
+    {
+        // chains came, left or changed processor: the memory of the pairs
+        // that stay is carried over
+        Map<label> old(2*systemIds_.size());
+        forAll(systemIds_, k) old.insert(systemIds_[k], k);
+        std::vector<int> from(chains.size(), -1);
+        forAll(ids, k)
+        {
+            const auto it = old.cfind(ids[k]);
+            if (it.found()) from[k] = int(it.val());
+        }
+        system_.replaceChains(std::move(chains), from);
+        systemIds_.transfer(ids);
+    }
+}
+
+
 void Foam::chainCloud::subStepCollapsed
 (
     scalar hStable,
@@ -1136,40 +1325,21 @@ void Foam::chainCloud::evolve()
     const scalar t0 = t1 - dt;
     clockTime clock;
 
-    if (Pstream::parRun())
-    {
-        // contacts across processor boundaries are not exchanged yet
-        static bool warned = false;
-        if (!warned)
-        {
-            warned = true;
-            WarningInFunction
-                << "Parallel run: each processor advances its own chains; "
-                << "contacts between chains on different processors are not "
-                << "exchanged yet" << endl;
-        }
-    }
-
     for (chainInjectionModel& m : injectors_) m.inject(t0, t1);
     for (chainCloudFunction& f : functions_) f.preEvolve();
 
     // the chain core advances every chain over the step
     updateWalls(t0);
     const bool meshMoves = mesh_.moving();
-    if (meshMoves) moveWalls(dt);
+    if (meshMoves)
+    {
+        moveWalls(dt);
+        if (halo_.valid()) halo_->build();
+    }
     DynamicList<chainParcel*> parcels(size());
     for (chainParcel& p : *this) parcels.append(&p);
     const labelList ids(parcelIds());
-    if (ids == systemIds_ && label(system_.chains().size()) == ids.size())
-    {
-        // the same chains: keep the contact memory
-        forAll(parcels, k) system_.setChain(k, parcels[k]->makeChain(dim_));
-    }
-    else
-    {
-        system_.clearChains();
-        for (chainParcel* p : parcels) system_.addChain(p->makeChain(dim_));
-    }
+    buildSystem(parcels, dt);
     // external loads (the gas): sampled now, following the segments over
     // the sub-steps, each sub-step at most half the loads' relaxation time
     if (coupled())
@@ -1189,21 +1359,30 @@ void Foam::chainCloud::evolve()
     nIterations_ = 0;
     nContacts_ = 0;
     maxOverlap_ = 0;
-    if (parcels.size())
+    const bool parallel = Pstream::parRun();
+    if (parcels.size() || parallel)
     {
-        // advance, gathering statistics per sub-step
+        // advance, gathering statistics per sub-step; in parallel every
+        // processor takes the same sub-steps (the smallest stable one) and
+        // the ghosts start each from their owners' state
         const scalar tEnd = t0 + dt;
         while (tEnd - system_.time() > 1e-12*dt)
         {
             const scalar hStable = system_.stableTimeStep();
             scalar h = min(hStable, tEnd - system_.time());
             if (forces_.size()) h = min(h, 0.5*tauForces_);
+            if (parallel) reduce(h, minOp<scalar>());
             if (tEnd - system_.time() - h < 0.01*h) h = tEnd - system_.time();
             if (!(h > 1e-9*dt))
             {
                 subStepCollapsed(hStable, tEnd - system_.time(), ids);
             }
             if (forces_.size()) applyForces(h);
+            if (halo_.valid())
+            {
+                system_.update();
+                halo_->refresh(system_);
+            }
             system_.step(h);
             const StepStatistics& s = system_.statistics();
             nIterations_ += s.iterations;
@@ -1251,12 +1430,6 @@ void Foam::chainCloud::evolve()
         chainParcel::trackingData td(*this);
         Cloud<chainParcel>::move(*this, td, dt);
     }
-    systemIds_ = parcelIds();
-    if (systemIds_ != ids)
-    {
-        // chains left (or moved to another processor): rebuild next step
-        systemIds_.clear();
-    }
 
     if (coupled()) depositVolume();
 
@@ -1286,7 +1459,7 @@ void Foam::chainCloud::info() const
 {
     const chainLedger::entry e = inDomain();
     scalar KE = 0;
-    for (const Chain& c : system_.chains()) KE += c.kineticEnergy();
+    for (label k = 0; k < nOwned_; ++k) KE += system_.chains()[k].kineticEnergy();
     reduce(KE, sumOp<scalar>());
     Info<< "Cloud: " << name() << nl
         << "    Chains in system                = " << e.n << nl

@@ -59,6 +59,7 @@ SourceFiles
 #include "Cloud.H"
 #include "chainParcel.H"
 #include "chainLedger.H"
+#include "chainHalo.H"
 #include "IOdictionary.H"
 #include "fvMesh.H"
 #include "PtrList.H"
@@ -117,6 +118,7 @@ private:
     labelList wallPatches_;
     List<DynamicList<label>> patchWalls_;
     List<DynamicList<label>> patchWallFaces_;
+    std::vector<chainCore::Wall> localWalls_;   // parallel, until shared
 
     //- Flights: chain core wall indices, base angles, the motion they follow
     DynamicList<label> flightWalls_;
@@ -147,6 +149,12 @@ private:
     //  stay the same the contact memory (warm starts, tangential springs)
     //  carries over, and it is written for restarts
     labelList systemIds_;
+
+        //- Parallel runs: ghost copies of the neighbours' chains near the
+        //  processor boundaries follow the owned chains in the chain core
+        autoPtr<chainHalo> halo_;
+        label nOwned_;
+        label nGhosts_;
 
     chainLedger ledger_;
 
@@ -179,6 +187,8 @@ private:
         chainCore::Wall& w
     ) const;
     void moveWalls(scalar dt);
+    void shareWalls(bool first);
+    void buildSystem(const DynamicList<chainParcel*>& parcels, scalar dt);
     void buildFlights();
     void updateWalls(scalar t);
     wordList exitPatchNames() const;
@@ -227,6 +237,9 @@ public:
 
         //- Coupled with a gas solver?
         bool coupled() const { return carrier_.valid(); }
+        //- The chain core's first nOwned() chains are this processor's
+        //  parcels, in order; ghosts (parallel) follow
+        label nOwned() const { return nOwned_; }
         const carrierFields& carrier() const { return *carrier_; }
 
         //- Is patchi a wall for the chains (a wall patch or a rebound one)?

@@ -78,7 +78,9 @@ public:
     const word& name() const { return name_; }
 
     //- Once per carrier step, before the sub-steps: sample what the model
-    //  needs (gas fields at the segments) for the chains in the core's order
+    //  needs (gas fields at the segments) for the chains in the core's
+    //  order: the first chainCloud::nOwned() (in parallel, ghosts follow
+    //  and take their owners' loads)
     virtual void prepare(const std::vector<chainCore::Chain>& chains) {}
 
     //- Add this model's force and torque on every segment of chain

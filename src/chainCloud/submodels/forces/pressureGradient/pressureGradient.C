@@ -37,7 +37,9 @@ void Foam::chainForceModels::pressureGradient::prepare
     const std::vector<Chain>& chains
 )
 {
-    gradAt_.resize(chains.size());
+    // the cloud's own chains (ghosts take their owners' loads)
+    const size_t nOwn = std::min(chains.size(), size_t(owner_.nOwned()));
+    gradAt_.resize(nOwn);
     if (coupled_)
     {
         const chainCloud::carrierFields& gas = owner_.carrier();
@@ -56,7 +58,7 @@ void Foam::chainForceModels::pressureGradient::prepare
         );
     }
     const vector g0 = rho_*owner_.g();
-    for (size_t ci = 0; ci < chains.size(); ++ci)
+    for (size_t ci = 0; ci < nOwn; ++ci)
     {
         const Chain& c = chains[ci];
         gradAt_[ci].resize(c.nSegments());

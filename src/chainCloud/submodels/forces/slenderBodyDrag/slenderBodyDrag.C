@@ -137,10 +137,12 @@ void Foam::chainForceModels::slenderBodyDrag::prepare
 )
 {
     tauMin_ = GREAT;
-    samples_.resize(chains.size());
+    // the cloud's own chains (ghosts take their owners' loads)
+    const size_t nOwn = std::min(chains.size(), size_t(owner_.nOwned()));
+    samples_.resize(nOwn);
     const scalar g = 0.5/std::sqrt(3.0);         // Gauss points at +-L/(2 sqrt 3)
     const chainCloud::carrierFields* gas = coupled_ ? &owner_.carrier() : nullptr;
-    for (size_t ci = 0; ci < chains.size(); ++ci)
+    for (size_t ci = 0; ci < nOwn; ++ci)
     {
         const Chain& c = chains[ci];
         std::vector<sample>& s = samples_[ci];

@@ -1,0 +1,174 @@
+/*---------------------------------------------------------------------------*\
+  chainFoam: chainHalo
+\*---------------------------------------------------------------------------*/
+
+#include "chainHalo.H"
+#include "processorPolyPatch.H"
+#include "PstreamBuffers.H"
+#include "UIPstream.H"
+#include "UOPstream.H"
+
+using namespace chainCore;
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::chainHalo::chainHalo(const fvMesh& mesh)
+:
+    mesh_(mesh),
+    faceSize_(0)
+{
+    build();
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+void Foam::chainHalo::build()
+{
+    procs_.clear();
+    faceSize_ = 0;
+    DynamicList<label> procs;
+    List<DynamicList<point>> faces;
+    const pointField& pts = mesh_.points();
+    for (const polyPatch& pp : mesh_.boundaryMesh())
+    {
+        if (!isA<processorPolyPatch>(pp)) continue;
+        const label q = refCast<const processorPolyPatch>(pp).neighbProcNo();
+        label k = procs.find(q);
+        if (k < 0)
+        {
+            k = procs.size();
+            procs.append(q);
+            faces.setSize(k + 1);
+        }
+        forAll(pp, facei)
+        {
+            const point c = pp.faceCentres()[facei];
+            faces[k].append(c);
+            for (const label pi : pp[facei])
+            {
+                faceSize_ = max(faceSize_, mag(pts[pi] - c));
+            }
+        }
+    }
+    procs_.transfer(procs);
+    faces_.setSize(procs_.size());
+    bounds_.setSize(procs_.size());
+    forAll(procs_, k)
+    {
+        faces_[k].transfer(faces[k]);
+        bounds_[k] = boundBox(faces_[k], false);
+    }
+    send_.setSize(procs_.size());
+    recvStart_.setSize(procs_.size(), 0);
+    recvCount_.setSize(procs_.size(), 0);
+}
+
+
+bool Foam::chainHalo::near
+(
+    const Chain& c,
+    const label q,
+    const scalar reach
+) const
+{
+    boundBox bb(bounds_[q]);
+    bb.inflate(0);
+    bb.min() -= vector::uniform(reach);
+    bb.max() += vector::uniform(reach);
+    const scalar r2 = sqr(reach);
+    for (int i = 0; i < c.nSegments(); ++i)
+    {
+        for (const Vec3& x : {c.segmentStart(i), c.centre(i), c.segmentEnd(i)})
+        {
+            const point p(x.x(), x.y(), x.z());
+            if (!bb.contains(p)) continue;
+            for (const point& f : faces_[q])
+            {
+                if (magSqr(p - f) < r2) return true;
+            }
+        }
+    }
+    return false;
+}
+
+
+Foam::label Foam::chainHalo::exchange
+(
+    const std::vector<Chain>& owned,
+    const labelList& ownedIds,
+    const scalar reach,
+    const label firstGhost,
+    std::vector<Chain>& ghosts,
+    DynamicList<label>& ghostIds
+)
+{
+    PstreamBuffers bufs(Pstream::commsTypes::nonBlocking);
+    label nSent = 0;
+    forAll(procs_, q)
+    {
+        DynamicList<label> send;
+        DynamicList<label> ids;
+        std::vector<double> data;
+        for (size_t k = 0; k < owned.size(); ++k)
+        {
+            if (!near(owned[k], q, reach)) continue;
+            send.append(label(k));
+            ids.append(ownedIds[k]);
+            owned[k].pack(data);
+        }
+        send_[q].transfer(send);
+        nSent += send_[q].size();
+        UOPstream os(procs_[q], bufs);
+        os << labelList(ids) << scalarList(UList<scalar>(data.data(), label(data.size())));
+    }
+    bufs.finishedSends();
+
+    label next = firstGhost;
+    forAll(procs_, q)
+    {
+        UIPstream is(procs_[q], bufs);
+        labelList ids;
+        scalarList data;
+        is >> ids >> data;
+        recvStart_[q] = next;
+        recvCount_[q] = ids.size();
+        const double* p = data.cdata();
+        for (const label id : ids)
+        {
+            ghosts.push_back(Chain::unpack(p));
+            ghostIds.append(id);
+        }
+        next += ids.size();
+    }
+    return nSent;
+}
+
+
+void Foam::chainHalo::refresh(ChainSystem& sys) const
+{
+    std::vector<Chain>& chains = sys.chains();
+    PstreamBuffers bufs(Pstream::commsTypes::nonBlocking);
+    forAll(procs_, q)
+    {
+        std::vector<double> data;
+        for (const label k : send_[q]) chains[k].packState(data);
+        UOPstream os(procs_[q], bufs);
+        os << scalarList(UList<scalar>(data.data(), label(data.size())));
+    }
+    bufs.finishedSends();
+    forAll(procs_, q)
+    {
+        UIPstream is(procs_[q], bufs);
+        scalarList data;
+        is >> data;
+        const double* p = data.cdata();
+        for (label k = 0; k < recvCount_[q]; ++k)
+        {
+            chains[recvStart_[q] + k].unpackState(p);
+        }
+    }
+}
+
+
+// ************************************************************************* //

@@ -1,0 +1,102 @@
+/*---------------------------------------------------------------------------*\
+  chainFoam: chainHalo
+
+Class
+    Foam::chainHalo
+
+Description
+    The halo of a parallel run: each processor holds, besides the chains it
+    owns (one parcel = one whole chain), ghost copies of the chains of its
+    neighbour processors that lie near their common boundary, so that
+    contacts between chains owned by different processors are found and
+    resolved by both.
+
+    Which chains: a chain goes to neighbour q when one of its segment end
+    points or centres lies within `reach` of a face of this processor's
+    patches towards q (processor and processorCyclic patches, seen from
+    this side: a chain of q that can touch it has its mass centre in q's
+    cells, so within its own length of those faces). The caller gives
+    reach = the longest chain + two largest diameters + the largest face
+    size + the distance the chains can travel in the step.
+
+    When: exchange() once per carrier step sends the whole chains (the
+    chain core's pack: structure, state, accelerations, loads) and returns
+    the ghosts; refresh() before each chain-core step sends again only the
+    state of the same chains, so each ghost starts every step from its
+    owner's state, bit for bit. Between refreshes each processor advances
+    its ghosts with its own contacts; their results are discarded.
+
+    What this gives: chains apart from the processor boundary, and pairs
+    that meet across it with no third body in contact, move exactly as in
+    a serial run; in a dense bed each side resolves a contact network that
+    is cut at the halo's edge, so contacts across the boundary agree with
+    serial to the solver's tolerance, not to round-off.
+
+SourceFiles
+    chainHalo.C
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef chainHalo_H
+#define chainHalo_H
+
+#include "chainCore.H"
+#include "fvMesh.H"
+#include "boundBox.H"
+
+namespace Foam
+{
+
+class chainHalo
+{
+    const fvMesh& mesh_;
+
+    //- Neighbour processors and this side's faces towards each
+    labelList procs_;
+    List<pointField> faces_;
+    List<boundBox> bounds_;
+    scalar faceSize_;
+
+    //- Owned chains sent to each neighbour in the last exchange
+    List<labelList> send_;
+
+    //- Ghosts received from each neighbour: first system index and count
+    labelList recvStart_, recvCount_;
+
+    bool near(const chainCore::Chain& c, label q, scalar reach) const;
+
+public:
+
+    explicit chainHalo(const fvMesh& mesh);
+
+    //- Rebuild the boundary geometry (after the mesh moved)
+    void build();
+
+    //- Number of neighbour processors
+    label nNeighbours() const { return procs_.size(); }
+
+    //- Largest processor face size (centre to furthest point)
+    scalar faceSize() const { return faceSize_; }
+
+    //- Send the owned chains near each neighbour; receive theirs. Ghosts
+    //  are appended to ghosts (and their ids to ghostIds) in the order in
+    //  which refresh() will update them, from system index firstGhost on.
+    //  Returns the number of chains sent.
+    label exchange
+    (
+        const std::vector<chainCore::Chain>& owned,
+        const labelList& ownedIds,
+        scalar reach,
+        label firstGhost,
+        std::vector<chainCore::Chain>& ghosts,
+        DynamicList<label>& ghostIds
+    );
+
+    //- Send the state of the same chains and overwrite the ghosts with
+    //  their owners' states
+    void refresh(chainCore::ChainSystem& sys) const;
+};
+
+} // End namespace Foam
+
+#endif

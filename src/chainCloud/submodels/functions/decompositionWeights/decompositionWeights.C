@@ -1,0 +1,82 @@
+/*---------------------------------------------------------------------------*\
+  chainFoam: decompositionWeights
+\*---------------------------------------------------------------------------*/
+
+#include "decompositionWeights.H"
+#include "chainCloud.H"
+#include "volFields.H"
+#include "zeroGradientFvPatchFields.H"
+#include "addToRunTimeSelectionTable.H"
+
+namespace Foam
+{
+namespace chainCloudFunctions
+{
+    defineTypeNameAndDebug(decompositionWeights, 0);
+    addToRunTimeSelectionTable(chainCloudFunction, decompositionWeights, dictionary);
+}
+}
+
+
+Foam::chainCloudFunctions::decompositionWeights::decompositionWeights
+(
+    const dictionary& dict,
+    chainCloud& owner,
+    const word& name
+)
+:
+    chainCloudFunction(dict, owner, name),
+    field_(dict.getOrDefault<word>("field", "chainWeight")),
+    cellCost_(dict.getOrDefault<scalar>("cellCost", 1)),
+    segmentCost_(dict.getOrDefault<scalar>("segmentCost", 20))
+{
+    if (!(cellCost_ > 0))
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry 'cellCost' of " << name << " must be > 0 (decomposePar "
+            << "divides the weights by their minimum): " << cellCost_
+            << exit(FatalIOError);
+    }
+    if (segmentCost_ < 0)
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry 'segmentCost' of " << name << " must be >= 0: "
+            << segmentCost_ << exit(FatalIOError);
+    }
+}
+
+
+void Foam::chainCloudFunctions::decompositionWeights::write()
+{
+    const fvMesh& mesh = owner_.mesh();
+    volScalarField w
+    (
+        IOobject
+        (
+            field_,
+            mesh.time().timeName(),
+            mesh,
+            IOobject::NO_READ,
+            IOobject::NO_WRITE,
+            false
+        ),
+        mesh,
+        dimensionedScalar(dimless, cellCost_),
+        zeroGradientFvPatchScalarField::typeName
+    );
+    for (const chainParcel& p : owner_)
+    {
+        const chainCore::Chain c = p.makeChain(owner_.dimension());
+        for (int i = 0; i < c.nSegments(); ++i)
+        {
+            const chainCore::Vec3& x = c.centre(i);
+            label celli = mesh.findCell(point(x.x(), x.y(), x.z()));
+            if (celli < 0) celli = p.cell();
+            w[celli] += segmentCost_;
+        }
+    }
+    w.correctBoundaryConditions();
+    w.write();
+}
+
+// ************************************************************************* //
