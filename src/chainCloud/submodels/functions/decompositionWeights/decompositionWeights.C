@@ -61,7 +61,7 @@ void Foam::chainCloudFunctions::decompositionWeights::write()
             false
         ),
         mesh,
-        dimensionedScalar(dimless, cellCost_),
+        dimensionedScalar("cellCost", dimless, cellCost_),
         zeroGradientFvPatchScalarField::typeName
     );
     for (const chainParcel& p : owner_)
