@@ -614,6 +614,24 @@ void Chain::packState(std::vector<double>& out) const
 }
 
 
+void Chain::packLoads(std::vector<double>& out) const
+{
+    for (const auto* L : {&Fext_, &Text_})
+    {
+        for (const Vec3& v : *L) put(out, v);
+    }
+}
+
+
+void Chain::unpackLoads(const double*& p)
+{
+    for (auto* L : {&Fext_, &Text_})
+    {
+        for (Vec3& v : *L) v = getVec(p);
+    }
+}
+
+
 void Chain::unpackState(const double*& p)
 {
     xb_ = getVec(p);

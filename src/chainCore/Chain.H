@@ -210,6 +210,10 @@ public:
         void packState(std::vector<double>& out) const;
         void unpackState(const double*& p);
 
+        //- Only the external loads
+        void packLoads(std::vector<double>& out) const;
+        void unpackLoads(const double*& p);
+
 
 private:
 

@@ -977,7 +977,7 @@ Foam::chainCloud::chainCloud
     alphacMin_(0), maxClippedFraction_(0), smoothingLength_(0),
     clippedVolume_(0), segmentVolume_(0),
     nSubsteps_(0), nIterations_(0), nContacts_(0),
-    maxOverlap_(0), maxJointError_(0), cpuTime_(0)
+    maxOverlap_(0), maxJointError_(0), cpuTime_(0), coreTime_(0)
 {
     if (mesh.nSolutionD() == 1)
     {
@@ -1238,25 +1238,29 @@ void Foam::chainCloud::buildSystem
     nGhosts_ = 0;
     if (halo_.valid())
     {
-        // reach (chainHalo): the longest chain, two diameters, a face and
-        // the distance two chains can close over the step
-        scalar L = 0, d = 0, v = 0;
-        for (const Chain& c : chains)
+        // reach (chainHalo): the largest extent of a chain from its mass
+        // centre, two radii, and the distance this chain and the fastest
+        // can travel in the step
+        scalar e = 0, d = 0, vMax = 0;
+        scalarList v(chains.size(), 0);
+        forAll(v, k)
         {
-            scalar l = 0;
+            const Chain& c = chains[k];
+            const Vec3 xm = c.massCentre();
             for (int i = 0; i < c.nSegments(); ++i)
             {
-                l += c.segment(i).length;
+                e = max(e, max((c.segmentStart(i) - xm).norm(), (c.segmentEnd(i) - xm).norm()));
                 d = max(d, c.segment(i).diameter);
-                v = max(v, c.velocity(i).norm() + 0.5*c.segment(i).length*c.omega(i).norm());
+                v[k] = max(v[k], c.velocity(i).norm() + 0.5*c.segment(i).length*c.omega(i).norm());
             }
-            L = max(L, l);
+            if (!std::isfinite(v[k])) v[k] = 0;     // the step's guard names it
+            vMax = max(vMax, v[k]);
         }
-        reduce(L, maxOp<scalar>());
+        reduce(e, maxOp<scalar>());
         reduce(d, maxOp<scalar>());
-        reduce(v, maxOp<scalar>());
-        if (!std::isfinite(v)) v = 0;   // the step's guard names the chain
-        const scalar reach = L + 2*d + halo_->faceSize() + 2*v*dt;
+        reduce(vMax, maxOp<scalar>());
+        scalarList reach(chains.size());
+        forAll(reach, k) reach[k] = e + d + (v[k] + vMax)*dt;
         std::vector<Chain> ghosts;
         DynamicList<label> ghostIds;
         halo_->exchange(chains, ids, reach, nOwned_, ghosts, ghostIds);
@@ -1357,6 +1361,7 @@ void Foam::chainCloud::evolve()
     system_.setTime(t0);
     const long steps0 = system_.statistics().totalSteps;
     nIterations_ = 0;
+    coreTime_ = 0;
     nContacts_ = 0;
     maxOverlap_ = 0;
     const bool parallel = Pstream::parRun();
@@ -1368,6 +1373,13 @@ void Foam::chainCloud::evolve()
         const scalar tEnd = t0 + dt;
         while (tEnd - system_.time() > 1e-12*dt)
         {
+            if (halo_.valid())
+            {
+                // the ghosts as their owners are now (not as this processor
+                // moved them), before the step is chosen from their speeds
+                system_.update();
+                halo_->refresh(system_);
+            }
             const scalar hStable = system_.stableTimeStep();
             scalar h = min(hStable, tEnd - system_.time());
             if (forces_.size()) h = min(h, 0.5*tauForces_);
@@ -1377,13 +1389,14 @@ void Foam::chainCloud::evolve()
             {
                 subStepCollapsed(hStable, tEnd - system_.time(), ids);
             }
-            if (forces_.size()) applyForces(h);
-            if (halo_.valid())
+            if (forces_.size())
             {
-                system_.update();
-                halo_->refresh(system_);
+                applyForces(h);
+                if (halo_.valid()) halo_->refresh(system_, chainHalo::part::loads);
             }
+            const scalar tc0 = clock.elapsedTime();
             system_.step(h);
+            coreTime_ += clock.elapsedTime() - tc0;
             const StepStatistics& s = system_.statistics();
             nIterations_ += s.iterations;
             nContacts_ = max(nContacts_, label(s.nContacts));
@@ -1475,6 +1488,20 @@ void Foam::chainCloud::info() const
         << returnReduce(maxJointError_, maxOp<scalar>()) << " L" << nl
         << "    Centres stopped at walls (total) = "
         << returnReduce(nCentresAtWall_, sumOp<label>()) << nl;
+    if (halo_.valid())
+    {
+        // load balance: chains owned and ghost copies held per processor
+        Info<< "    Chains owned per processor      = "
+            << returnReduce(nOwned_, minOp<label>()) << " - "
+            << returnReduce(nOwned_, maxOp<label>()) << nl
+            << "    Ghost chains per processor      = "
+            << returnReduce(nGhosts_, minOp<label>()) << " - "
+            << returnReduce(nGhosts_, maxOp<label>()) << nl
+            << "    Chain core time per processor   = "
+            << returnReduce(coreTime_, minOp<scalar>()) << " - "
+            << returnReduce(coreTime_, maxOp<scalar>()) << " s of "
+            << cpuTime_ << " s" << nl;
+    }
     if (coupled())
     {
         Info<< "    Segment volume, clipped at floor = " << segmentVolume_

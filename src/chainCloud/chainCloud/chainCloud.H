@@ -167,7 +167,7 @@ private:
 
     // Step statistics (last evolve)
     label nSubsteps_, nIterations_, nContacts_;
-    scalar maxOverlap_, maxJointError_, cpuTime_;
+    scalar maxOverlap_, maxJointError_, cpuTime_, coreTime_;
 
     void readParameters();
     void readCoupling();

@@ -14,8 +14,7 @@ using namespace chainCore;
 
 Foam::chainHalo::chainHalo(const fvMesh& mesh)
 :
-    mesh_(mesh),
-    faceSize_(0)
+    mesh_(mesh)
 {
     build();
 }
@@ -26,10 +25,8 @@ Foam::chainHalo::chainHalo(const fvMesh& mesh)
 void Foam::chainHalo::build()
 {
     procs_.clear();
-    faceSize_ = 0;
     DynamicList<label> procs;
-    List<DynamicList<point>> faces;
-    const pointField& pts = mesh_.points();
+    List<DynamicList<label>> faces;
     for (const polyPatch& pp : mesh_.boundaryMesh())
     {
         if (!isA<processorPolyPatch>(pp)) continue;
@@ -41,23 +38,21 @@ void Foam::chainHalo::build()
             procs.append(q);
             faces.setSize(k + 1);
         }
-        forAll(pp, facei)
-        {
-            const point c = pp.faceCentres()[facei];
-            faces[k].append(c);
-            for (const label pi : pp[facei])
-            {
-                faceSize_ = max(faceSize_, mag(pts[pi] - c));
-            }
-        }
+        forAll(pp, facei) faces[k].append(pp.start() + facei);
     }
     procs_.transfer(procs);
     faces_.setSize(procs_.size());
     bounds_.setSize(procs_.size());
+    const pointField& pts = mesh_.points();
     forAll(procs_, k)
     {
         faces_[k].transfer(faces[k]);
-        bounds_[k] = boundBox(faces_[k], false);
+        boundBox bb;
+        for (const label facei : faces_[k])
+        {
+            for (const label pi : mesh_.faces()[facei]) bb.add(pts[pi]);
+        }
+        bounds_[k] = bb;
     }
     send_.setSize(procs_.size());
     recvStart_.setSize(procs_.size(), 0);
@@ -73,19 +68,19 @@ bool Foam::chainHalo::near
 ) const
 {
     boundBox bb(bounds_[q]);
-    bb.inflate(0);
     bb.min() -= vector::uniform(reach);
     bb.max() += vector::uniform(reach);
-    const scalar r2 = sqr(reach);
+    const pointField& pts = mesh_.points();
+    const faceList& fs = mesh_.faces();
     for (int i = 0; i < c.nSegments(); ++i)
     {
         for (const Vec3& x : {c.segmentStart(i), c.centre(i), c.segmentEnd(i)})
         {
             const point p(x.x(), x.y(), x.z());
             if (!bb.contains(p)) continue;
-            for (const point& f : faces_[q])
+            for (const label facei : faces_[q])
             {
-                if (magSqr(p - f) < r2) return true;
+                if (fs[facei].nearestPoint(p, pts).distance() < reach) return true;
             }
         }
     }
@@ -97,7 +92,7 @@ Foam::label Foam::chainHalo::exchange
 (
     const std::vector<Chain>& owned,
     const labelList& ownedIds,
-    const scalar reach,
+    const scalarList& reach,
     const label firstGhost,
     std::vector<Chain>& ghosts,
     DynamicList<label>& ghostIds
@@ -112,7 +107,7 @@ Foam::label Foam::chainHalo::exchange
         std::vector<double> data;
         for (size_t k = 0; k < owned.size(); ++k)
         {
-            if (!near(owned[k], q, reach)) continue;
+            if (!near(owned[k], q, reach[k])) continue;
             send.append(label(k));
             ids.append(ownedIds[k]);
             owned[k].pack(data);
@@ -145,14 +140,18 @@ Foam::label Foam::chainHalo::exchange
 }
 
 
-void Foam::chainHalo::refresh(ChainSystem& sys) const
+void Foam::chainHalo::refresh(ChainSystem& sys, const part what) const
 {
     std::vector<Chain>& chains = sys.chains();
     PstreamBuffers bufs(Pstream::commsTypes::nonBlocking);
     forAll(procs_, q)
     {
         std::vector<double> data;
-        for (const label k : send_[q]) chains[k].packState(data);
+        for (const label k : send_[q])
+        {
+            if (what == part::state) chains[k].packState(data);
+            else chains[k].packLoads(data);
+        }
         UOPstream os(procs_[q], bufs);
         os << scalarList(UList<scalar>(data.data(), label(data.size())));
     }
@@ -165,7 +164,8 @@ void Foam::chainHalo::refresh(ChainSystem& sys) const
         const double* p = data.cdata();
         for (label k = 0; k < recvCount_[q]; ++k)
         {
-            chains[recvStart_[q] + k].unpackState(p);
+            if (what == part::state) chains[recvStart_[q] + k].unpackState(p);
+            else chains[recvStart_[q] + k].unpackLoads(p);
         }
     }
 }

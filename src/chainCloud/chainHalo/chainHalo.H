@@ -12,18 +12,20 @@ Description
     resolved by both.
 
     Which chains: a chain goes to neighbour q when one of its segment end
-    points or centres lies within `reach` of a face of this processor's
+    points or centres lies within its reach of a face of this processor's
     patches towards q (processor and processorCyclic patches, seen from
-    this side: a chain of q that can touch it has its mass centre in q's
-    cells, so within its own length of those faces). The caller gives
-    reach = the longest chain + two largest diameters + the largest face
-    size + the distance the chains can travel in the step.
+    this side): a chain of q that can touch it has its mass centre in q's
+    cells, and its segments within its extent (largest distance of a
+    segment end from the mass centre) of it. The caller gives each chain
+    reach = the largest extent + two largest radii + the distance this
+    chain and the fastest one can travel in the step.
 
     When: exchange() once per carrier step sends the whole chains (the
     chain core's pack: structure, state, accelerations, loads) and returns
     the ghosts; refresh() before each chain-core step sends again only the
-    state of the same chains, so each ghost starts every step from its
-    owner's state, bit for bit. Between refreshes each processor advances
+    state of the same chains (and once the owners' loads for the step are
+    set, those), so each ghost starts every step from its owner's state and
+    loads, bit for bit. Between refreshes each processor advances
     its ghosts with its own contacts; their results are discarded.
 
     What this gives: chains apart from the processor boundary, and pairs
@@ -53,9 +55,8 @@ class chainHalo
 
     //- Neighbour processors and this side's faces towards each
     labelList procs_;
-    List<pointField> faces_;
+    List<labelList> faces_;
     List<boundBox> bounds_;
-    scalar faceSize_;
 
     //- Owned chains sent to each neighbour in the last exchange
     List<labelList> send_;
@@ -75,9 +76,6 @@ public:
     //- Number of neighbour processors
     label nNeighbours() const { return procs_.size(); }
 
-    //- Largest processor face size (centre to furthest point)
-    scalar faceSize() const { return faceSize_; }
-
     //- Send the owned chains near each neighbour; receive theirs. Ghosts
     //  are appended to ghosts (and their ids to ghostIds) in the order in
     //  which refresh() will update them, from system index firstGhost on.
@@ -86,15 +84,18 @@ public:
     (
         const std::vector<chainCore::Chain>& owned,
         const labelList& ownedIds,
-        scalar reach,
+        const scalarList& reach,
         label firstGhost,
         std::vector<chainCore::Chain>& ghosts,
         DynamicList<label>& ghostIds
     );
 
-    //- Send the state of the same chains and overwrite the ghosts with
-    //  their owners' states
-    void refresh(chainCore::ChainSystem& sys) const;
+    //- What refresh() sends
+    enum class part { state, loads };
+
+    //- Send the state (or only the external loads) of the same chains and
+    //  overwrite the ghosts' with their owners'
+    void refresh(chainCore::ChainSystem& sys, part what = part::state) const;
 };
 
 } // End namespace Foam

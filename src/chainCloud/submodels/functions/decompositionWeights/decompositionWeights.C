@@ -28,7 +28,10 @@ Foam::chainCloudFunctions::decompositionWeights::decompositionWeights
     chainCloudFunction(dict, owner, name),
     field_(dict.getOrDefault<word>("field", "chainWeight")),
     cellCost_(dict.getOrDefault<scalar>("cellCost", 1)),
-    segmentCost_(dict.getOrDefault<scalar>("segmentCost", 20))
+    segmentCost_(dict.getOrDefault<scalar>("segmentCost", 20)),
+    startTime_(dict.getOrDefault<scalar>("startTime", -GREAT)),
+    sum_(owner.mesh().nCells(), 0),
+    nSamples_(0)
 {
     if (!(cellCost_ > 0))
     {
@@ -43,6 +46,35 @@ Foam::chainCloudFunctions::decompositionWeights::decompositionWeights
             << "Entry 'segmentCost' of " << name << " must be >= 0: "
             << segmentCost_ << exit(FatalIOError);
     }
+}
+
+
+Foam::scalarField
+Foam::chainCloudFunctions::decompositionWeights::count() const
+{
+    const fvMesh& mesh = owner_.mesh();
+    scalarField n(mesh.nCells(), 0);
+    for (const chainParcel& p : owner_)
+    {
+        const chainCore::Chain c = p.makeChain(owner_.dimension());
+        for (int i = 0; i < c.nSegments(); ++i)
+        {
+            const chainCore::Vec3& x = c.centre(i);
+            label celli = mesh.findCell(point(x.x(), x.y(), x.z()));
+            if (celli < 0) celli = p.cell();
+            n[celli] += 1;
+        }
+    }
+    return n;
+}
+
+
+void Foam::chainCloudFunctions::decompositionWeights::postEvolve()
+{
+    const Time& rt = owner_.mesh().time();
+    if (rt.value() < startTime_ - 0.5*rt.deltaTValue()) return;
+    sum_ += count();
+    ++nSamples_;
 }
 
 
@@ -64,17 +96,8 @@ void Foam::chainCloudFunctions::decompositionWeights::write()
         dimensionedScalar("cellCost", dimless, cellCost_),
         zeroGradientFvPatchScalarField::typeName
     );
-    for (const chainParcel& p : owner_)
-    {
-        const chainCore::Chain c = p.makeChain(owner_.dimension());
-        for (int i = 0; i < c.nSegments(); ++i)
-        {
-            const chainCore::Vec3& x = c.centre(i);
-            label celli = mesh.findCell(point(x.x(), x.y(), x.z()));
-            if (celli < 0) celli = p.cell();
-            w[celli] += segmentCost_;
-        }
-    }
+    const scalarField n(nSamples_ ? scalarField(sum_/scalar(nSamples_)) : count());
+    w.primitiveFieldRef() += segmentCost_*n;
     w.correctBoundaryConditions();
     w.write();
 }
