@@ -804,13 +804,58 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
         r.lo = c.lo; r.target = c.target;
     }
 
+    // Islands: chains joined by contacts (walls, infinitely heavy, join
+    // nothing). Each island is swept until it converges by itself, so its
+    // result does not depend on other islands (a processor holding only
+    // some of them gets the same as a serial run), and an island at rest
+    // stops early. Within an island the contacts keep their height order.
+    islandOf_.assign(touched_.size(), 0);
+    std::vector<int>& parent = islandOf_;
+    for (size_t k = 0; k < parent.size(); ++k) parent[k] = int(k);
+    auto local = [&](int ch)
+    {
+        // touched_ holds the chains in order of first use; speedOffset_
+        // maps a chain to its place in flat_, touchedIndex_ to touched_
+        return touchedIndex_[ch];
+    };
+    touchedIndex_.resize(chains_.size());
+    for (size_t k = 0; k < touched_.size(); ++k) touchedIndex_[touched_[k]] = int(k);
+    auto find = [&](int a)
+    {
+        while (parent[a] != a) { parent[a] = parent[parent[a]]; a = parent[a]; }
+        return a;
+    };
+    for (const Contact& c : cs)
+    {
+        if (c.nB > 0)
+        {
+            const int a = find(local(c.ca)), b = find(local(c.cb));
+            if (a != b) parent[std::max(a, b)] = std::min(a, b);
+        }
+    }
+    order_.resize(nc);
+    for (size_t k = 0; k < nc; ++k) order_[k] = k;
+    islandKey_.resize(nc);
+    for (size_t k = 0; k < nc; ++k) islandKey_[k] = find(local(cs[k].ca));
+    std::stable_sort
+    (
+        order_.begin(), order_.end(),
+        [&](size_t a, size_t b) { return islandKey_[a] < islandKey_[b]; }
+    );
+
+    int itMax = 0;
+    for (size_t b0 = 0; b0 < nc;)
+    {
+    size_t b1 = b0 + 1;
+    while (b1 < nc && islandKey_[order_[b1]] == islandKey_[order_[b0]]) ++b1;
+    const size_t ni = b1 - b0;
     int it = 0;
     for (; it < p_.maxIterations; ++it)
     {
         double maxdv = 0;
-        for (size_t kk = 0; kk < nc; ++kk)
+        for (size_t kk = 0; kk < ni; ++kk)
         {
-            Row& r = rows[(it % 2 == 0) ? kk : nc - 1 - kk];
+            Row& r = rows[order_[b0 + ((it % 2 == 0) ? kk : ni - 1 - kk)]];
             double v[NR];
             for (int k = 0; k < NR; ++k) v[k] = -r.vW[k];
             for (int j = 0; j < r.nA; ++j)
@@ -866,6 +911,9 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
         }
         if (maxdv < p_.tolerance) { ++it; break; }
     }
+    itMax = std::max(itMax, it);
+    b0 = b1;
+    }
 
     for (const int ch : touched_)
     {
@@ -876,7 +924,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
     {
         for (int a = 0; a < NR; ++a) cs[k].lambda(a) = rows[k].lambda[a];
     }
-    return it;
+    return itMax;
 }
 
 template int ChainSystem::solveT<2>(std::vector<Contact>&, bool);
@@ -1017,7 +1065,7 @@ double ChainSystem::substep(double hMax)
 
     if (impulsive && !chains_.empty())
     {
-        vMaxStep_ = maxPointSpeed();
+        vMaxStep_ = std::max(maxPointSpeed(), vDetect_);
         const double gapMax = detectionGap(h, vMaxStep_);
         findCandidates(gapMax);
         narrowPhase(gapMax, contacts_);
@@ -1297,6 +1345,7 @@ void ChainSystem::step(double h)
         substep(tn - t_);
     }
     t_ = tn;
+    vDetect_ = 0;
 }
 
 

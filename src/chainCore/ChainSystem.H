@@ -200,6 +200,11 @@ public:
 
     //- Call after changing chains, walls or loads from outside
     void markDirty() { dirty_ = true; }
+    //- The next step detects contacts as if the fastest point moved at
+    //  least at v (a parallel run gives every processor the speed of the
+    //  fastest chain of all, so that each finds the contacts a serial run
+    //  finds); reset after the step
+    void setDetectionSpeed(double v) { vDetect_ = v; }
 
     double kineticEnergy() const;
     double potentialEnergy() const;
@@ -267,6 +272,7 @@ private:
     bool dirty_ = true;
     bool indexDirty_ = true;
     double vMaxStep_ = 0;
+    double vDetect_ = 0;
     bool facesDirty_ = true;
     int cutsLeft_ = 0;
 
@@ -293,6 +299,8 @@ private:
     std::vector<VecX> uHalf_, uSave_;
     std::vector<size_t> speedOffset_;
     std::vector<int> touched_, pseudoChains_;
+    std::vector<int> islandOf_, touchedIndex_, islandKey_;
+    std::vector<size_t> order_;
     std::vector<double> flat_;
     std::vector<double> arena_;
     std::unordered_map<uint64_t, Vec3> specCache_, impactCache_, history_;

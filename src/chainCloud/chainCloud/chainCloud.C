@@ -3,6 +3,7 @@
 \*---------------------------------------------------------------------------*/
 
 #include "chainCloud.H"
+#include <tuple>
 #include "chainInjectionModel.H"
 #include "chainCloudFunction.H"
 #include "chainForceModel.H"
@@ -206,16 +207,9 @@ void Foam::chainCloud::buildWalls()
             Wall w;
             if (!faceWall(pp, facei, pts, w)) continue;
             w.tag = patchi;
-            if (Pstream::parRun())
-            {
-                // placed in the global order by shareWalls
-                patchWalls_[patchi].append(-1);
-                localWalls_.push_back(w);
-            }
-            else
-            {
-                patchWalls_[patchi].append(system_.addWall(w));
-            }
+            // placed in the canonical order by shareWalls
+            patchWalls_[patchi].append(-1);
+            localWalls_.push_back(w);
             patchWallFaces_[patchi].append(facei);
         }
     }
@@ -225,13 +219,18 @@ void Foam::chainCloud::buildWalls()
 
 void Foam::chainCloud::shareWalls(const bool first)
 {
-    // In parallel every processor holds every wall face: a chain near a
-    // processor boundary touches faces on the other side of it. The
-    // processors' own faces come first in patchWalls_, then the others' in
-    // processor order.
-    if (!Pstream::parRun()) return;
+    // The chain core holds the wall faces in one canonical order, patch by
+    // patch and by their first vertex, whatever the decomposition: the
+    // contacts of a chain on a wall, and so its motion, do not depend on
+    // the processor that owns it. In parallel every processor holds every
+    // wall face (a chain near a processor boundary touches faces on the
+    // other side of it): patchWalls_ lists a patch's own faces first (in
+    // patchWallFaces_ order), then the others' (in processor order).
     const label me = Pstream::myProcNo();
+    const bool par = Pstream::parRun();
+    if (!first && !par) return;
     size_t nextLocal = 0;
+    if (first) remoteWalls_.setSize(mesh_.boundaryMesh().size());
     for (const label patchi : wallPatches_)
     {
         const label nLocal = patchWallFaces_[patchi].size();
@@ -240,7 +239,7 @@ void Foam::chainCloud::shareWalls(const bool first)
         for (label k = 0; k < nLocal; ++k)
         {
             const Wall& w = first
-              ? localWalls_[nextLocal++]
+              ? localWalls_[nextLocal + k]
               : system_.walls()[patchWalls_[patchi][k]];
             mine.append(w.vertices().size());
             for (const Vec3& v : w.vertices()) { mine.append(v.x()); mine.append(v.y()); mine.append(v.z()); }
@@ -251,28 +250,18 @@ void Foam::chainCloud::shareWalls(const bool first)
             mine.append(w.moves() ? 1 : 0);
         }
         all[me].transfer(mine);
-        Pstream::gatherList(all);
-        Pstream::scatterList(all);
-        // every processor holds the walls in the same order: processor by
-        // processor (the chain core's results do not depend on who owns a
-        // chain)
-        label next = nLocal;
+        if (par)
+        {
+            Pstream::gatherList(all);
+            Pstream::scatterList(all);
+        }
+        // decode: (processor, index there, wall)
+        struct Entry { label proc, k; Wall w; };
+        std::vector<Entry> es;
         forAll(all, proci)
         {
-            if (proci == me)
-            {
-                if (first)
-                {
-                    for (label k = 0; k < nLocal; ++k)
-                    {
-                        patchWalls_[patchi][k] =
-                            system_.addWall(localWalls_[nextLocal - nLocal + k]);
-                    }
-                }
-                continue;
-            }
             const scalarList& d = all[proci];
-            label i = 0;
+            label i = 0, k = 0;
             while (i < d.size())
             {
                 const label nv = label(d[i++]);
@@ -284,16 +273,49 @@ void Foam::chainCloud::shareWalls(const bool first)
                 Wall w = Wall::face(verts, vec[0]);
                 w.setMotion(vec[1], vec[2], vec[3], moves);
                 w.tag = patchi;
-                if (first)
+                es.push_back({proci, k++, w});
+            }
+        }
+        if (first)
+        {
+            std::vector<size_t> order(es.size());
+            for (size_t k = 0; k < es.size(); ++k) order[k] = k;
+            auto key = [&](size_t k)
+            {
+                const Vec3& v = es[k].w.vertices()[0];
+                return std::make_tuple(v.x(), v.y(), v.z(), es[k].proc, es[k].k);
+            };
+            std::sort
+            (
+                order.begin(), order.end(),
+                [&](size_t a, size_t b) { return key(a) < key(b); }
+            );
+            // remote faces: their wall index in (processor, index) order
+            std::vector<label> index(es.size(), -1);
+            for (const size_t k : order) index[k] = system_.addWall(es[k].w);
+            DynamicList<label>& remote = remoteWalls_[patchi];
+            forAll(es, k)
+            {
+                if (es[k].proc == me)
                 {
-                    patchWalls_[patchi].append(system_.addWall(w));
+                    patchWalls_[patchi][es[k].k] = index[k];
                 }
                 else
                 {
-                    system_.setWall(patchWalls_[patchi][next++], w);
+                    remote.append(index[k]);
+                    patchWalls_[patchi].append(index[k]);
                 }
             }
         }
+        else
+        {
+            label r = 0;
+            for (const Entry& e : es)
+            {
+                if (e.proc != me) system_.setWall(remoteWalls_[patchi][r++], e.w);
+            }
+        }
+        nextLocal += nLocal;
     }
     localWalls_.clear();
 }
@@ -1393,6 +1415,16 @@ void Foam::chainCloud::evolve()
             {
                 applyForces(h);
                 if (halo_.valid()) halo_->refresh(system_, chainHalo::part::loads);
+            }
+            if (parallel)
+            {
+                // contacts detected as in serial: at the speed of the
+                // fastest chain of all processors
+                int worst;
+                bool finite;
+                scalar v = system_.fastestChain(worst, finite);
+                if (!finite) v = 0;
+                system_.setDetectionSpeed(returnReduce(v, maxOp<scalar>()));
             }
             const scalar tc0 = clock.elapsedTime();
             system_.step(h);

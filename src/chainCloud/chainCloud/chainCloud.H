@@ -118,7 +118,8 @@ private:
     labelList wallPatches_;
     List<DynamicList<label>> patchWalls_;
     List<DynamicList<label>> patchWallFaces_;
-    std::vector<chainCore::Wall> localWalls_;   // parallel, until shared
+    std::vector<chainCore::Wall> localWalls_;   // until placed (shareWalls)
+    List<DynamicList<label>> remoteWalls_;      // others' faces (parallel)
 
     //- Flights: chain core wall indices, base angles, the motion they follow
     DynamicList<label> flightWalls_;

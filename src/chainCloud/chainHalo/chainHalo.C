@@ -4,6 +4,7 @@
 
 #include "chainHalo.H"
 #include "processorPolyPatch.H"
+#include "processorCyclicPolyPatch.H"
 #include "PstreamBuffers.H"
 #include "UIPstream.H"
 #include "UOPstream.H"
@@ -24,35 +25,51 @@ Foam::chainHalo::chainHalo(const fvMesh& mesh)
 
 void Foam::chainHalo::build()
 {
-    procs_.clear();
-    DynamicList<label> procs;
-    List<DynamicList<label>> faces;
-    for (const polyPatch& pp : mesh_.boundaryMesh())
-    {
-        if (!isA<processorPolyPatch>(pp)) continue;
-        const label q = refCast<const processorPolyPatch>(pp).neighbProcNo();
-        label k = procs.find(q);
-        if (k < 0)
-        {
-            k = procs.size();
-            procs.append(q);
-            faces.setSize(k + 1);
-        }
-        forAll(pp, facei) faces[k].append(pp.start() + facei);
-    }
-    procs_.transfer(procs);
-    faces_.setSize(procs_.size());
-    bounds_.setSize(procs_.size());
+    const label me = Pstream::myProcNo(), np = Pstream::nProcs();
     const pointField& pts = mesh_.points();
-    forAll(procs_, k)
+    const faceList& fs = mesh_.faces();
+
+    // every processor's own processor faces (not the cyclic ones, whose
+    // far side is elsewhere), as points, to everyone
+    List<List<pointField>> all(np);
     {
-        faces_[k].transfer(faces[k]);
+        DynamicList<pointField> mine;
+        for (const polyPatch& pp : mesh_.boundaryMesh())
+        {
+            if (!isA<processorPolyPatch>(pp) || isA<processorCyclicPolyPatch>(pp)) continue;
+            forAll(pp, facei) mine.append(fs[pp.start() + facei].points(pts));
+        }
+        all[me].transfer(mine);
+    }
+    Pstream::gatherList(all);
+    Pstream::scatterList(all);
+
+    procs_.setSize(np - 1);
+    faces_.setSize(np - 1);
+    theirFaces_.setSize(np - 1);
+    bounds_.setSize(np - 1);
+    label k = 0;
+    for (label q = 0; q < np; ++q)
+    {
+        if (q == me) continue;
+        procs_[k] = q;
+        DynamicList<label> faces;
+        for (const polyPatch& pp : mesh_.boundaryMesh())
+        {
+            if (!isA<processorPolyPatch>(pp)) continue;
+            if (refCast<const processorPolyPatch>(pp).neighbProcNo() != q) continue;
+            forAll(pp, facei) faces.append(pp.start() + facei);
+        }
+        faces_[k].transfer(faces);
+        theirFaces_[k] = all[q];
         boundBox bb;
         for (const label facei : faces_[k])
         {
-            for (const label pi : mesh_.faces()[facei]) bb.add(pts[pi]);
+            for (const label pi : fs[facei]) bb.add(pts[pi]);
         }
+        for (const pointField& f : theirFaces_[k]) bb.add(f);
         bounds_[k] = bb;
+        ++k;
     }
     send_.setSize(procs_.size());
     recvStart_.setSize(procs_.size(), 0);
@@ -67,6 +84,7 @@ bool Foam::chainHalo::near
     const scalar reach
 ) const
 {
+    if (bounds_[q].empty()) return false;
     boundBox bb(bounds_[q]);
     bb.min() -= vector::uniform(reach);
     bb.max() += vector::uniform(reach);
@@ -81,6 +99,11 @@ bool Foam::chainHalo::near
             for (const label facei : faces_[q])
             {
                 if (fs[facei].nearestPoint(p, pts).distance() < reach) return true;
+            }
+            for (const pointField& f : theirFaces_[q])
+            {
+                const face fi(identity(f.size()));
+                if (fi.nearestPoint(p, f).distance() < reach) return true;
             }
         }
     }

@@ -14,9 +14,11 @@ Description
     Which chains: a chain goes to neighbour q when one of its segment end
     points or centres lies within its reach of a face of this processor's
     patches towards q (processor and processorCyclic patches, seen from
-    this side): a chain of q that can touch it has its mass centre in q's
-    cells, and its segments within its extent (largest distance of a
-    segment end from the mass centre) of it. The caller gives each chain
+    this side), or of one of q's own processor faces (q's region seen from
+    outside: a processor meeting this one only at a corner): a chain of q
+    that can touch it has its mass centre in q's cells, and its segments
+    within its extent (largest distance of a segment end from the mass
+    centre) of it. The caller gives each chain
     reach = the largest extent + two largest radii + the distance this
     chain and the fastest one can travel in the step.
 
@@ -53,9 +55,13 @@ class chainHalo
 {
     const fvMesh& mesh_;
 
-    //- Neighbour processors and this side's faces towards each
+    //- The other processors; this side's faces towards each (processor and
+    //  processorCyclic patches), and each one's own processor faces (a
+    //  processor that touches this one only at a corner has none of the
+    //  first)
     labelList procs_;
     List<labelList> faces_;
+    List<List<pointField>> theirFaces_;
     List<boundBox> bounds_;
 
     //- Owned chains sent to each neighbour in the last exchange
