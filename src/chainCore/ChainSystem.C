@@ -489,7 +489,18 @@ void ChainSystem::narrowPhase(double maxGap, std::vector<Contact>& out) const
     auto& h = heightScratch_;
     h.resize(out.size());
     for (size_t k = 0; k < out.size(); ++k) h[k] = {out[k].pA.dot(up), uint32_t(k)};
-    std::sort(h.begin(), h.end());
+    // equal heights (a fibre lying on a floor) in the order of their keys,
+    // not of the broad phase's cells, which depend on all the chains: a
+    // cluster is then resolved alike whatever else the system holds
+    std::sort
+    (
+        h.begin(), h.end(),
+        [&](const std::pair<double, uint32_t>& a, const std::pair<double, uint32_t>& b)
+        {
+            if (a.first != b.first) return a.first < b.first;
+            return out[a.second].key < out[b.second].key;
+        }
+    );
     auto& sorted = sortScratch_;
     sorted.clear();
     sorted.reserve(out.size());
@@ -1285,10 +1296,23 @@ double ChainSystem::substep(double hMax)
         }
         store(contacts_, impactCache_);
 
-        // the velocity-dependent accelerations follow the impulses
+        // the velocity-dependent accelerations follow the impulses, for the
+        // chains that took any (the others' stay as the kick left them, so
+        // a chain's motion does not depend on contacts elsewhere)
         if (!contacts_.empty())
         {
-            for (Chain& c : chains_) c.recomputeAcceleration(p_.gravity);
+            pseudoChains_.clear();
+            for (const Contact& c : contacts_)
+            {
+                pseudoChains_.push_back(c.ca);
+                if (c.nB > 0) pseudoChains_.push_back(c.cb);
+            }
+            std::sort(pseudoChains_.begin(), pseudoChains_.end());
+            pseudoChains_.erase
+            (
+                std::unique(pseudoChains_.begin(), pseudoChains_.end()), pseudoChains_.end()
+            );
+            for (const int k : pseudoChains_) chains_[k].recomputeAcceleration(p_.gravity);
         }
 
         stats_.nImpacts += nImp;
