@@ -548,6 +548,19 @@ namespace
 }
 
 
+double Chain::maxPointSpeed() const
+{
+    double v = 0;
+    for (int i = 0; i < nSegments(); ++i)
+    {
+        const double vi = velocity(i).norm() + omega(i).norm()*0.5*seg_[i].length;
+        if (!std::isfinite(vi)) return vi;
+        v = std::max(v, vi);
+    }
+    return v;
+}
+
+
 void Chain::pack(std::vector<double>& out) const
 {
     out.push_back(double(int(dim_)));

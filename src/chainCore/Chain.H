@@ -137,6 +137,10 @@ public:
         Vec3 pointVelocity(int i, const Vec3& p) const;
         Vec3 massCentre() const;
 
+        //- Fastest point of the chain (bound): max over segments of
+        //  |v_centre| + |omega| L/2
+        double maxPointSpeed() const;
+
         //- Largest joint gap |end_i - start_{i+1}| relative to the length
         double jointError() const;
 

@@ -1273,8 +1273,8 @@ void Foam::chainCloud::buildSystem
             {
                 e = max(e, max((c.segmentStart(i) - xm).norm(), (c.segmentEnd(i) - xm).norm()));
                 d = max(d, c.segment(i).diameter);
-                v[k] = max(v[k], c.velocity(i).norm() + 0.5*c.segment(i).length*c.omega(i).norm());
             }
+            v[k] = c.maxPointSpeed();
             if (!std::isfinite(v[k])) v[k] = 0;     // the step's guard names it
             vMax = max(vMax, v[k]);
         }
