@@ -50,3 +50,18 @@ foreach(dir ${CASE_DIRS})
     set_tests_properties(case.${name} PROPERTIES TIMEOUT 1200 LABELS case)
   endif()
 endforeach()
+
+# Regression suite: every tutorial's test mode (./Allrun -test) against the
+# references in regression/references (tolerances: regression/tolerances.json);
+# regression.check fails when a tutorial has no regression test
+add_test(NAME regression.check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/regression/run --check)
+set_tests_properties(regression.check PROPERTIES TIMEOUT 120 LABELS regression)
+file(GLOB TUTORIAL_ALLRUNS ${PROJECT_ROOT}/tutorials/*/Allrun)
+foreach(allrun ${TUTORIAL_ALLRUNS})
+  get_filename_component(tdir ${allrun} DIRECTORY)
+  get_filename_component(tname ${tdir} NAME)
+  add_test(NAME regression.${tname}
+           COMMAND ${CMAKE_COMMAND} -E env REGRESSION_DIR=${CMAKE_CURRENT_BINARY_DIR}/regression
+                   bash ${CMAKE_CURRENT_SOURCE_DIR}/regression/run ${tname})
+  set_tests_properties(regression.${tname} PROPERTIES TIMEOUT 1200 LABELS regression)
+endforeach()
