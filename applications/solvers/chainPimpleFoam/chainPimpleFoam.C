@@ -32,6 +32,7 @@ Description
 \*---------------------------------------------------------------------------*/
 
 #include "fvCFD.H"
+#include "clockTime.H"
 #include "singlePhaseTransportModel.H"
 #include "PhaseIncompressibleTurbulenceModel.H"
 #include "pimpleControl.H"
@@ -57,6 +58,13 @@ int main(int argc, char *argv[])
     #include "createFields.H"
     #include "initContinuityErrs.H"
 
+    // wall-clock split of the steps: gas (transport, PIMPLE), chains (the
+    // chain core's sub-steps) and coupling (the rest of the cloud's evolve:
+    // gas sampled at the segments, forces, halo; the gas fraction and the
+    // momentum source)
+    clockTime splitClock;
+    scalar tGas = 0, tChains = 0, tCoupling = 0;
+
     Info<< "\nStarting time loop\n" << endl;
 
     while (runTime.run())
@@ -69,11 +77,18 @@ int main(int argc, char *argv[])
 
         Info<< "Time = " << runTime.timeName() << nl << endl;
 
+        splitClock.timeIncrement();
         continuousPhaseTransport.correct();
         muc = rhoc*continuousPhaseTransport.nu();
+        tGas += splitClock.timeIncrement();
 
         Info<< "Evolving " << cloud.name() << endl;
         cloud.evolve();
+        {
+            const scalar tEvolve = splitClock.timeIncrement();
+            tChains += cloud.coreTime();
+            tCoupling += max(tEvolve - cloud.coreTime(), scalar(0));
+        }
 
         // gas fraction from the segments' volume
         alphac = max(1.0 - cloud.theta(), cloud.alphacMin());
@@ -92,6 +107,7 @@ int main(int argc, char *argv[])
         cloudVolSUSu.primitiveFieldRef() = -cloudSU.source()/mesh.V();
         cloudVolSUSu.correctBoundaryConditions();
         cloudSU.source() = Zero;
+        tCoupling += splitClock.timeIncrement();
 
         // --- Pressure-velocity PIMPLE corrector loop
         while (pimple.loop())
@@ -110,8 +126,13 @@ int main(int argc, char *argv[])
             }
         }
 
+        tGas += splitClock.timeIncrement();
+
         runTime.write();
 
+        Info<< "Time split (cumulative, wall clock): gas " << tGas
+            << " s, chains " << tChains << " s, coupling " << tCoupling
+            << " s" << endl;
         runTime.printExecutionTime(Info);
     }
 

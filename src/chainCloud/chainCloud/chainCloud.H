@@ -236,6 +236,12 @@ public:
         chainLedger& ledger() { return ledger_; }
         const chainLedger& ledger() const { return ledger_; }
 
+        //- Wall-clock time of the last evolve [s], and the part of it
+        //  spent in the chain core's steps (the rest: sampling the gas,
+        //  forces, the halo, spreading the volume and the sources)
+        scalar evolveTime() const { return cpuTime_; }
+        scalar coreTime() const { return coreTime_; }
+
         //- Coupled with a gas solver?
         bool coupled() const { return carrier_.valid(); }
         //- The chain core's first nOwned() chains are this processor's
