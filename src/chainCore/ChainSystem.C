@@ -372,11 +372,15 @@ void ChainSystem::findCandidates(double maxGap)
     {
         std::vector<Vec3> lo, hi;
         std::vector<int> faceIds;
+        faceLo_.resize(walls_.size());
+        faceHi_.resize(walls_.size());
         for (size_t k = 0; k < walls_.size(); ++k)
         {
             if (walls_[k].kind() != Wall::Kind::face) continue;
             Vec3 a, b;
             walls_[k].bounds(a, b);
+            faceLo_[k] = a;
+            faceHi_[k] = b;
             lo.push_back(a);
             hi.push_back(b);
         }
@@ -518,16 +522,44 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
         return (a << 36) | (b << 4) | uint64_t(f & 15);
     };
 
+    // Each segment's capsule box grown by half the gap on every side: two
+    // capsules within maxGap have overlapping boxes, so a pair whose boxes
+    // do not overlap is skipped before the exact closest points (most of
+    // the broad phase's neighbours in a loose lattice or a bed)
+    auto& lo = boxLo_;
+    auto& hi = boxHi_;
+    lo.resize(owner_.size());
+    hi.resize(owner_.size());
+    for (size_t k = 0; k < owner_.size(); ++k)
+    {
+        const Chain& C = chains_[owner_[k].first];
+        const int i = owner_[k].second;
+        const Vec3 a = C.segmentStart(i), b = C.segmentEnd(i);
+        const Vec3 grow = Vec3::Constant(C.segment(i).radius() + 0.5*maxGap);
+        lo[k] = a.cwiseMin(b) - grow;
+        hi[k] = a.cwiseMax(b) + grow;
+    }
+    const int nAxes = (p_.dim == Dimension::two) ? 2 : 3;
+    auto apart = [&](const Vec3& loA, const Vec3& hiA, const Vec3& loB, const Vec3& hiB)
+    {
+        for (int d = 0; d < nAxes; ++d)
+        {
+            if (loA(d) > hiB(d) || loB(d) > hiA(d)) return true;
+        }
+        return false;
+    };
+
     GeometricContact gc[2];
     for (const Candidate& cd : candidates_)
     {
+        const Vec3 S = shiftOf(cd.shift);
+        if (apart(lo[cd.a], hi[cd.a], lo[cd.b] + S, hi[cd.b] + S)) continue;
         const auto& oa = owner_[cd.a];
         const auto& ob = owner_[cd.b];
         const Chain& A = chains_[oa.first];
         const Chain& B = chains_[ob.first];
         const double rA = A.segment(oa.second).radius();
         const double rB = B.segment(ob.second).radius();
-        const Vec3 S = shiftOf(cd.shift);
         const int n = segmentPairContacts
         (
             A.segmentStart(oa.second), A.segmentEnd(oa.second), rA,
@@ -555,10 +587,20 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
     }
     for (const WallCandidate& wc : wallCandidates_)
     {
+        const Vec3 S = shiftOf(wc.shift);
+        const Wall& W = walls_[wc.wall];
+        if (W.kind() == Wall::Kind::face)
+        {
+            // the face's box against the capsule's, grown by the whole gap
+            // (kept from the broad phase; a moving face's box taken now)
+            Vec3 fLo = faceLo_[wc.wall], fHi = faceHi_[wc.wall];
+            if (W.moves()) W.bounds(fLo, fHi);
+            const Vec3 g = Vec3::Constant(0.5*maxGap);
+            if (apart(lo[wc.seg] + S - g, hi[wc.seg] + S + g, fLo, fHi)) continue;
+        }
         const auto& oa = owner_[wc.seg];
         const Chain& A = chains_[oa.first];
         const double rA = A.segment(oa.second).radius();
-        const Vec3 S = shiftOf(wc.shift);
         const int n = walls_[wc.wall].contacts
         (
             A.segmentStart(oa.second) + S, A.segmentEnd(oa.second) + S, rA, maxGap,

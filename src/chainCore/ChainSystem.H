@@ -296,6 +296,8 @@ private:
     std::vector<Contact> contacts_;
     mutable std::vector<Contact> sortScratch_;
     mutable std::vector<std::pair<double, uint32_t>> heightScratch_;
+    mutable std::vector<Vec3> boxLo_, boxHi_;       // capsule boxes (narrow phase)
+    std::vector<Vec3> faceLo_, faceHi_;             // face walls' boxes, by wall
     std::vector<VecX> uHalf_, uSave_;
     std::vector<size_t> speedOffset_;
     std::vector<int> touched_, pseudoChains_;

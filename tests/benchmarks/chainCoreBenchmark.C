@@ -3,7 +3,10 @@
 //   dense   a settled pile under gravity (a brick stack of chains at rest)
 // at several sizes. Prints one JSON object per case on stdout.
 //
-//   chainCoreBenchmark <dilute|dense> <nChains> <steps> [2d|3d]
+//   chainCoreBenchmark <dilute|dense> <nChains> <steps> [2d|3d] [warmup] [model]
+// model: impulse (default, h = 1e-4 s) or a soft model (hertzMindlin,
+// linearSpringDashpot: E = 5e6 Pa as the LIGGGHTS and Yade inputs of
+// tests/benchmarks/others, h = the documented stable step)
 
 #include "chainCore.H"
 #include <chrono>
@@ -50,6 +53,10 @@ int main(int argc, char** argv)
     p.maxStep = 1e-4;
     p.maxIterations = 20;
     p.tolerance = 1e-5;
+    const std::string model = (argc > 6) ? argv[6] : "impulse";
+    p.contactModel = model;
+    p.contact.youngsModulus = 5e6;
+    p.contact.stiffness = 50;
 
     std::mt19937 rng(42);
     std::uniform_real_distribution<double> U(-1, 1);
@@ -134,14 +141,16 @@ int main(int argc, char** argv)
     // that the timed steps see a bed at rest; the timed steps use the
     // default limit of 20 sweeps per pass
     const long warmup = (argc > 5) ? std::atol(argv[5]) : 20;
+    double h = p.maxStep;
+    if (model != "impulse") h = std::min(h, sys->stableTimeStep());
     if (kind == "dense") sys->setSolver(200, p.tolerance);
-    for (long k = 0; k < warmup; ++k) sys->step(p.maxStep);
+    for (long k = 0; k < warmup; ++k) sys->step(h);
     sys->setSolver(p.maxIterations, p.tolerance);
     long iterations = 0, contacts = 0;
     const auto t0 = std::chrono::steady_clock::now();
     for (long k = 0; k < nSteps; ++k)
     {
-        sys->step(p.maxStep);
+        sys->step(h);
         iterations += sys->statistics().iterations;
         contacts += sys->statistics().nContacts;
     }
@@ -149,11 +158,11 @@ int main(int argc, char** argv)
     const double segSteps = double(sys->nSegments())*nSteps;
     std::printf
     (
-        "{\"case\": \"%s\", \"dim\": %d, \"chains\": %ld, \"segments\": %d, \"steps\": %ld, "
+        "{\"case\": \"%s\", \"model\": \"%s\", \"h\": %.3e, \"dim\": %d, \"chains\": %ld, \"segments\": %d, \"steps\": %ld, "
         "\"seconds\": %.4f, \"segmentStepsPerSecond\": %.4e, \"nsPerSegmentStep\": %.2f, "
         "\"meanContacts\": %.1f, \"meanIterations\": %.2f, \"kineticEnergy\": %s, "
         "\"maxOverlap\": %.3e}\n",
-        kind.c_str(), int(dim), long(sys->chains().size()), sys->nSegments(), nSteps,
+        kind.c_str(), model.c_str(), h, int(dim), long(sys->chains().size()), sys->nSegments(), nSteps,
         wall, segSteps/wall, 1e9*wall/segSteps, double(contacts)/nSteps,
         double(iterations)/nSteps, finiteOrNull(sys->kineticEnergy()).c_str(),
         sys->statistics().maxOverlap

@@ -93,6 +93,10 @@ int main(int argc, char *argv[])
         // gas fraction from the segments' volume
         alphac = max(1.0 - cloud.theta(), cloud.alphacMin());
         alphac.correctBoundaryConditions();
+        if (initialBedFromFirstStep && runTime.timeIndex() == 1)
+        {
+            alphac.oldTime() == alphac;
+        }
         alphacf = fvc::interpolate(alphac);
         alphaPhic = alphacf*phic;
 

@@ -127,6 +127,14 @@ alphac.correctBoundaryConditions();
 // restart) then sees ddt(alpha) from the written value, as a continuous run
 alphac.oldTime();
 
+// A run that starts from time index 0 without chains and injects a bed in its
+// first step (explicitChains, fillRegion): those chains are the initial state,
+// placed rather than blown in, so the first step's ddt(alpha) does not see
+// them appear (it would push the gas out of the bed at bed volume per time
+// step). As DPMFoam, whose alphac has no old time before the first step.
+const bool initialBedFromFirstStep =
+    runTime.timeIndex() == 0 && returnReduce(cloud.size(), sumOp<label>()) == 0;
+
 surfaceScalarField alphacf("alphacf", fvc::interpolate(alphac));
 
 surfaceScalarField alphaPhic
