@@ -10,6 +10,7 @@
 
 #include "chainCore.H"
 #include <chrono>
+#include <fstream>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -17,6 +18,19 @@
 #include <string>
 
 using namespace chainCore;
+
+// peak resident memory of this process [kB] (VmHWM), -1 if unknown
+static long peakMemoryKB()
+{
+    std::ifstream f("/proc/self/status");
+    std::string key;
+    while (f >> key)
+    {
+        if (key == "VmHWM:") { long v; f >> v; return v; }
+        std::getline(f, key);
+    }
+    return -1;
+}
 
 static std::string finiteOrNull(double x)
 {
@@ -161,11 +175,11 @@ int main(int argc, char** argv)
         "{\"case\": \"%s\", \"model\": \"%s\", \"h\": %.3e, \"dim\": %d, \"chains\": %ld, \"segments\": %d, \"steps\": %ld, "
         "\"seconds\": %.4f, \"segmentStepsPerSecond\": %.4e, \"nsPerSegmentStep\": %.2f, "
         "\"meanContacts\": %.1f, \"meanIterations\": %.2f, \"kineticEnergy\": %s, "
-        "\"maxOverlap\": %.3e}\n",
+        "\"maxOverlap\": %.3e, \"peakMemoryKB\": %ld}\n",
         kind.c_str(), model.c_str(), h, int(dim), long(sys->chains().size()), sys->nSegments(), nSteps,
         wall, segSteps/wall, 1e9*wall/segSteps, double(contacts)/nSteps,
         double(iterations)/nSteps, finiteOrNull(sys->kineticEnergy()).c_str(),
-        sys->statistics().maxOverlap
+        sys->statistics().maxOverlap, peakMemoryKB()
     );
     delete sys;
     return 0;
