@@ -12,6 +12,8 @@ colourLayers (red bottom, green middle, blue top), the mass-centre speed or
 the joint angle. Behind them, the mesh coloured by a cell field of the case
 (read with ParaView's OpenFOAM reader), or grey. One PNG per time:
 <out>_<time>.png. 2D cases (one cell thick) are seen along -z.
+A case without chains (no vtkChains series) and with --field is drawn as the
+field alone (a vector field by its magnitude), at its written times.
 """
 import argparse
 import glob
@@ -41,10 +43,18 @@ a = ap.parse_args()
 case = os.path.abspath(a.case)
 series = glob.glob(os.path.join(case, 'postProcessing', 'lagrangian', a.cloud, '*', '*',
                                 a.cloud + '.vtk.series'))
-if not series:
+fieldOnly = not series
+if fieldOnly and not a.field:
     sys.exit('renderChains: no %s.vtk.series under postProcessing/lagrangian/%s '
-             '(add a cloud function of type vtkChains)' % (a.cloud, a.cloud))
+             '(add a cloud function of type vtkChains, or give --field)' % (a.cloud, a.cloud))
 files = []
+if fieldOnly:
+    fn = os.path.join(case, 'case.foam')
+    if not os.path.exists(fn):
+        open(fn, 'w').close()
+    files = [(t, None) for t in OpenFOAMReader(FileName=fn).TimestepValues if t > 0]
+    if not files:
+        sys.exit('renderChains: no written time in %s' % case)
 for s in sorted(series):
     d = os.path.dirname(s)
     for e in json.load(open(s))['files']:
@@ -83,50 +93,60 @@ for t, path in chosen:
         md = Show(foam, view)
         shown.append(foam)
         if a.field and a.field in foam.CellData.keys():
-            ColorBy(md, ('CELLS', a.field))
+            arr = foam.CellData[a.field]
+            ColorBy(md, ('CELLS', a.field, 'Magnitude') if arr.GetNumberOfComponents() > 1
+                    else ('CELLS', a.field))
             lut = GetColorTransferFunction(a.field)
-            lut.ApplyPreset('Grayscale', True)
-            lut.InvertTransferFunction()
+            if fieldOnly:
+                lut.ApplyPreset('Turbo', True)
+            else:
+                lut.ApplyPreset('Grayscale', True)
+                lut.InvertTransferFunction()
+            md.RescaleTransferFunctionToDataRange(False, True)
             md.SetScalarBarVisibility(view, True)
         else:
             md.ColorArrayName = ['POINTS', '']
             md.DiffuseColor = [0.85, 0.85, 0.85]
             md.AmbientColor = [0.85, 0.85, 0.85]
-    r = LegacyVTKReader(FileNames=[path])
+    if fieldOnly:
+        r = foam
+    else:
+        r = LegacyVTKReader(FileNames=[path])
     src = r
-    if a.colour == 'colour':
+    if not fieldOnly and a.colour == 'colour':
         src = CellDatatoPointData(Input=r)
         src.PassCellData = 1
-    tube = Tube(Input=src)
-    tube.Scalars = ['POINTS', 'diameter']
-    tube.VaryRadius = 'By Absolute Scalar'
-    tube.RadiusFactor = 0.5*a.tubeScale
-    tube.NumberofSides = 10
-    shown_tube = tube
-    if foam is not None:
-        # in front of the mesh (a 2D mesh's front face hides its mid-plane)
-        UpdatePipeline(time=t, proxy=r)
-        zb = foam.GetDataInformation().GetBounds()
-        rb = r.GetDataInformation().GetBounds()
-        shown_tube = Transform(Input=tube)
-        shown_tube.Transform = 'Transform'
-        shown_tube.Transform.Translate = [0, 0, zb[5] - 0.5*(rb[4] + rb[5]) + 1e-3*(zb[1] - zb[0])]
-    td = Show(shown_tube, view)
-    shown.append(shown_tube)
-    if a.colour == 'colour':
-        ColorBy(td, ('POINTS', 'colour'))
-        lut = GetColorTransferFunction('colour')
-        lut.InterpretValuesAsCategories = 1
-        lut.Annotations = ['0', 'bottom (red)', '1', 'middle (green)', '2', 'top (blue)']
-        lut.IndexedColors = [0.85, 0.1, 0.1, 0.1, 0.65, 0.1, 0.1, 0.2, 0.9]
-    elif a.colour == 'speed':
-        ColorBy(td, ('CELLS', 'speed'))
-        GetColorTransferFunction('speed').ApplyPreset('Turbo', True)
-        td.SetScalarBarVisibility(view, True)
-    else:
-        ColorBy(td, ('POINTS', 'jointAngle'))
-        GetColorTransferFunction('jointAngle').ApplyPreset('Viridis (matplotlib)', True)
-        td.SetScalarBarVisibility(view, True)
+    if not fieldOnly:
+        tube = Tube(Input=src)
+        tube.Scalars = ['POINTS', 'diameter']
+        tube.VaryRadius = 'By Absolute Scalar'
+        tube.RadiusFactor = 0.5*a.tubeScale
+        tube.NumberofSides = 10
+        shown_tube = tube
+        if foam is not None:
+            # in front of the mesh (a 2D mesh's front face hides its mid-plane)
+            UpdatePipeline(time=t, proxy=r)
+            zb = foam.GetDataInformation().GetBounds()
+            rb = r.GetDataInformation().GetBounds()
+            shown_tube = Transform(Input=tube)
+            shown_tube.Transform = 'Transform'
+            shown_tube.Transform.Translate = [0, 0, zb[5] - 0.5*(rb[4] + rb[5]) + 1e-3*(zb[1] - zb[0])]
+        td = Show(shown_tube, view)
+        shown.append(shown_tube)
+        if a.colour == 'colour':
+            ColorBy(td, ('POINTS', 'colour'))
+            lut = GetColorTransferFunction('colour')
+            lut.InterpretValuesAsCategories = 1
+            lut.Annotations = ['0', 'bottom (red)', '1', 'middle (green)', '2', 'top (blue)']
+            lut.IndexedColors = [0.85, 0.1, 0.1, 0.1, 0.65, 0.1, 0.1, 0.2, 0.9]
+        elif a.colour == 'speed':
+            ColorBy(td, ('CELLS', 'speed'))
+            GetColorTransferFunction('speed').ApplyPreset('Turbo', True)
+            td.SetScalarBarVisibility(view, True)
+        else:
+            ColorBy(td, ('POINTS', 'jointAngle'))
+            GetColorTransferFunction('jointAngle').ApplyPreset('Viridis (matplotlib)', True)
+            td.SetScalarBarVisibility(view, True)
     view.ViewTime = t
     view.CameraPosition = [0, 0, 1]
     view.CameraFocalPoint = [0, 0, 0]
@@ -144,6 +164,6 @@ for t, path in chosen:
     Render(view)
     out = '%s_%g.png' % (a.out, t)
     SaveScreenshot(out, view, ImageResolution=[a.width, a.height])
-    print('renderChains: %s (t = %g s, %s)' % (out, t, os.path.basename(path)))
+    print('renderChains: %s (t = %g s, %s)' % (out, t, os.path.basename(path) if path else a.field))
     for s in shown:
         Hide(s, view)

@@ -6,8 +6,8 @@
   regression.py compare <tutorial> <case>   compare with references/<tutorial>.json;
                                             exit 1 naming every quantity that differs
   regression.py update  <tutorial> <case>   write references/<tutorial>.json
-  regression.py check                       every tutorial has a test mode, an
-                                            extractor, references and tolerances
+  regression.py check                       every tutorial has a test mode, a ParaView
+                                            picture, an extractor, references and tolerances
 
 Tolerances are in tolerances.json (hand-written; README.md gives where each
 comes from), never in the generated references, so regenerating the
@@ -234,13 +234,15 @@ def tutorials():
 
 
 def check():
-    """Every tutorial has a test mode, an extractor, references and a
-    tolerance for each of its quantities."""
+    """Every tutorial has a test mode, a ParaView picture in its Allrun, an
+    extractor, references and a tolerance for each of its quantities."""
     fails = []
     for t in tutorials():
         allrun = open(os.path.join(ROOT, 'tutorials', t, 'Allrun')).read()
         if 'isTest' not in allrun:
             fails.append('%s: its Allrun has no -test mode (isTest "$@")' % t)
+        if 'etc/paraview/' not in allrun:
+            fails.append('%s: its Allrun renders no ParaView picture (etc/paraview/renderChains.py)' % t)
         if t not in EXTRACTORS:
             fails.append('%s: no extractor in tests/regression/regression.py' % t)
         ref = os.path.join(REFS, t + '.json')
