@@ -127,13 +127,18 @@ alphac.correctBoundaryConditions();
 // restart) then sees ddt(alpha) from the written value, as a continuous run
 alphac.oldTime();
 
-// A run that starts from time index 0 without chains and injects a bed in its
-// first step (explicitChains, fillRegion): those chains are the initial state,
-// placed rather than blown in, so the first step's ddt(alpha) does not see
-// them appear (it would push the gas out of the bed at bed volume per time
-// step). As DPMFoam, whose alphac has no old time before the first step.
+// coupling { placedInitialBed true; } in chainCloudProperties: a run that
+// starts from time index 0 without chains and injects a bed in its first step
+// (explicitChains, fillRegion) takes those chains as its initial state,
+// placed rather than blown in: the first step's ddt(alpha) does not see them
+// appear (it would push the gas out of the bed at the bed's volume per time
+// step), as in DPMFoam, whose alphac has no old time before the first step.
+// Default false: the first step sees the injection (the validated packed and
+// fluidised beds settle through it; without it their beds compact for
+// seconds, a limit of the impulse solver in deep beds).
 const bool initialBedFromFirstStep =
-    runTime.timeIndex() == 0 && returnReduce(cloud.size(), sumOp<label>()) == 0;
+    cloud.dict().subOrEmptyDict("coupling").getOrDefault<bool>("placedInitialBed", false)
+ && runTime.timeIndex() == 0 && returnReduce(cloud.size(), sumOp<label>()) == 0;
 
 surfaceScalarField alphacf("alphacf", fvc::interpolate(alphac));
 
