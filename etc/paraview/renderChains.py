@@ -76,14 +76,12 @@ except AttributeError:
     pass
 view.OrientationAxesVisibility = 0
 
-foam = None
-if a.field or True:
-    fn = os.path.join(case, 'case.foam')
-    if not os.path.exists(fn):
-        open(fn, 'w').close()
-    foam = OpenFOAMReader(FileName=fn)
-    foam.MeshRegions = ['internalMesh']
-    foam.CellArrays = [a.field] if a.field else []
+fn = os.path.join(case, 'case.foam')
+if not os.path.exists(fn):
+    open(fn, 'w').close()
+foam = OpenFOAMReader(FileName=fn)
+foam.MeshRegions = ['internalMesh']
+foam.CellArrays = [a.field] if a.field else []
 
 os.makedirs(os.path.dirname(os.path.abspath(a.out)) or '.', exist_ok=True)
 for t, path in chosen:

@@ -539,6 +539,14 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
         lo[k] = a.cwiseMin(b) - grow;
         hi[k] = a.cwiseMax(b) + grow;
     }
+    // face boxes: kept from the broad phase, moving faces' taken now
+    for (size_t k = 0; k < walls_.size() && k < faceLo_.size(); ++k)
+    {
+        if (walls_[k].kind() == Wall::Kind::face && walls_[k].moves())
+        {
+            walls_[k].bounds(faceLo_[k], faceHi_[k]);
+        }
+    }
     const int nAxes = (p_.dim == Dimension::two) ? 2 : 3;
     auto apart = [&](const Vec3& loA, const Vec3& hiA, const Vec3& loB, const Vec3& hiB)
     {
@@ -592,11 +600,11 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
         if (W.kind() == Wall::Kind::face)
         {
             // the face's box against the capsule's, grown by the whole gap
-            // (kept from the broad phase; a moving face's box taken now)
-            Vec3 fLo = faceLo_[wc.wall], fHi = faceHi_[wc.wall];
-            if (W.moves()) W.bounds(fLo, fHi);
             const Vec3 g = Vec3::Constant(0.5*maxGap);
-            if (apart(lo[wc.seg] + S - g, hi[wc.seg] + S + g, fLo, fHi)) continue;
+            if (apart(lo[wc.seg] + S - g, hi[wc.seg] + S + g, faceLo_[wc.wall], faceHi_[wc.wall]))
+            {
+                continue;
+            }
         }
         const auto& oa = owner_[wc.seg];
         const Chain& A = chains_[oa.first];
@@ -1098,6 +1106,19 @@ void ChainSystem::computeAccelerations()
 
 // * * * * * * * * * * * * * * * * * Stepping * * * * * * * * * * * * * * * //
 
+void ChainSystem::chainsOf(const std::vector<Contact>& cs, std::vector<int>& out) const
+{
+    out.clear();
+    for (const Contact& c : cs)
+    {
+        out.push_back(c.ca);
+        if (c.nB > 0) out.push_back(c.cb);
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
+
 double ChainSystem::substep(double hMax)
 {
     update();
@@ -1232,19 +1253,7 @@ double ChainSystem::substep(double hMax)
         {
             // only the chains of overlapping contacts take part
             pseudo = true;
-            pseudoChains_.clear();
-            for (const Contact& c : pen)
-            {
-                for (const int ch : {c.ca, c.nB > 0 ? c.cb : -1})
-                {
-                    if (ch >= 0) pseudoChains_.push_back(ch);
-                }
-            }
-            std::sort(pseudoChains_.begin(), pseudoChains_.end());
-            pseudoChains_.erase
-            (
-                std::unique(pseudoChains_.begin(), pseudoChains_.end()), pseudoChains_.end()
-            );
+            chainsOf(pen, pseudoChains_);
             uSave_.resize(chains_.size());
             for (const int k : pseudoChains_)
             {
@@ -1343,17 +1352,7 @@ double ChainSystem::substep(double hMax)
         // a chain's motion does not depend on contacts elsewhere)
         if (!contacts_.empty())
         {
-            pseudoChains_.clear();
-            for (const Contact& c : contacts_)
-            {
-                pseudoChains_.push_back(c.ca);
-                if (c.nB > 0) pseudoChains_.push_back(c.cb);
-            }
-            std::sort(pseudoChains_.begin(), pseudoChains_.end());
-            pseudoChains_.erase
-            (
-                std::unique(pseudoChains_.begin(), pseudoChains_.end()), pseudoChains_.end()
-            );
+            chainsOf(contacts_, pseudoChains_);
             for (const int k : pseudoChains_) chains_[k].recomputeAcceleration(p_.gravity);
         }
 

@@ -258,6 +258,8 @@ private:
     void warmStart(std::vector<Contact>& cs, const std::unordered_map<uint64_t, Vec3>& cache);
     void store(const std::vector<Contact>& cs, std::unordered_map<uint64_t, Vec3>& cache) const;
     void softContactForces();
+    //- The chains of the contacts cs, sorted, each once
+    void chainsOf(const std::vector<Contact>& cs, std::vector<int>& out) const;
     double detectionGap(double h, double vMax) const;
     double maxPointSpeed() const;
 
@@ -297,7 +299,7 @@ private:
     mutable std::vector<Contact> sortScratch_;
     mutable std::vector<std::pair<double, uint32_t>> heightScratch_;
     mutable std::vector<Vec3> boxLo_, boxHi_;       // capsule boxes (narrow phase)
-    std::vector<Vec3> faceLo_, faceHi_;             // face walls' boxes, by wall
+    mutable std::vector<Vec3> faceLo_, faceHi_;     // face walls' boxes, by wall
     std::vector<VecX> uHalf_, uSave_;
     std::vector<size_t> speedOffset_;
     std::vector<int> touched_, pseudoChains_;
