@@ -297,27 +297,52 @@ double ChainSystem::maxPointSpeed() const
 
 double ChainSystem::stableTimeStep()
 {
+    return stableTimeStepLimit().h;
+}
+
+
+ChainSystem::StepLimit ChainSystem::stableTimeStepLimit()
+{
     update();
-    double h = p_.maxStep;
-    if (chains_.empty()) return h;
+    StepLimit l;
+    l.h = p_.maxStep;
+    if (chains_.empty()) return l;
+    auto limit = [&l](double h, StepLimit::Kind k, int chain)
+    {
+        if (h < l.h) { l.h = h; l.kind = k; l.chain = chain; }
+    };
+    int fastest;
+    bool finite;
+    const double vChains = fastestChain(fastest, finite);
     const double v = maxPointSpeed();
-    if (v > 0) h = std::min(h, p_.motionFraction*minDiameter_/v);
+    // a chain whose state is not finite has no stable step: 0 stops the
+    // run, naming it
+    if (!finite) limit(0, StepLimit::Kind::motion, fastest);
+    else if (v > 0)
+    {
+        limit(p_.motionFraction*minDiameter_/v, StepLimit::Kind::motion, (v > vChains) ? -1 : fastest);
+    }
     double rate = 0;
-    for (const Chain& c : chains_) rate = std::max(rate, c.springRate());
-    if (rate > 0) h = std::min(h, p_.springFraction/rate);
+    int stiffest = -1;
+    for (size_t k = 0; k < chains_.size(); ++k)
+    {
+        const double r = chains_[k].springRate();
+        if (r > rate) { rate = r; stiffest = int(k); }
+    }
+    if (rate > 0) limit(p_.springFraction/rate, StepLimit::Kind::jointSpring, stiffest);
     if (!model_->impulsive())
     {
-        h = std::min
+        limit
         (
-            h,
             p_.softFraction*std::min
             (
                 model_->criticalTimeStep(minMass_/2, minRadius_/2),
                 model_->criticalTimeStep(minMass_, minRadius_)
-            )
+            ),
+            StepLimit::Kind::contactStiffness, -1
         );
     }
-    return h;
+    return l;
 }
 
 

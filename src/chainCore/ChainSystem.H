@@ -190,6 +190,29 @@ public:
     //- Documented stable step at the current state
     double stableTimeStep();
 
+    //- What sets the stable step: the criterion, the chain it comes from
+    //  (-1 for maxStep and the contact model's) and the step it allows
+    struct StepLimit
+    {
+        enum class Kind { maxStep, motion, jointSpring, contactStiffness };
+        Kind kind = Kind::maxStep;
+        int chain = -1;
+        double h = 0;
+        const char* name() const
+        {
+            switch (kind)
+            {
+                case Kind::motion: return "motion (motionFraction d_min/v_max)";
+                case Kind::jointSpring: return "joint stiffness or damping (springFraction/rate)";
+                case Kind::contactStiffness: return "contact stiffness (softFraction t_contact)";
+                default: return "maxStep";
+            }
+        }
+    };
+
+    //- The stable step and the criterion that sets it
+    StepLimit stableTimeStepLimit();
+
     //- Change the impulse solver's iteration limit and tolerance
     void setSolver(int maxIterations, double tolerance)
     {

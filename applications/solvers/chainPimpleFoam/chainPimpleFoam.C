@@ -71,6 +71,8 @@ int main(int argc, char *argv[])
     {
         #include "readTimeControls.H"
         #include "lagrangian/DPMFoam/CourantNo.H"
+        #define CHAIN_GUARD_COURANT
+        #include "stabilityGuards.H"
         #include "setDeltaT.H"
 
         ++runTime;
@@ -117,11 +119,15 @@ int main(int argc, char *argv[])
         while (pimple.loop())
         {
             #include "lagrangian/DPMFoam/UcEqn.H"
+            #define CHAIN_GUARD_FINITE
+            #include "stabilityGuards.H"
 
             // --- PISO loop
             while (pimple.correct())
             {
                 #include "lagrangian/DPMFoam/pEqn.H"
+                #define CHAIN_GUARD_FINITE
+                #include "stabilityGuards.H"
             }
 
             if (pimple.turbCorr())

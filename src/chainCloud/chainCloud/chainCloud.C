@@ -78,6 +78,7 @@ void Foam::chainCloud::readParameters()
             ("maxImpactVelocity", c.maxImpactVelocity, scalarMinMax::ge(SMALL));
     }
 
+    maxSubSteps_ = d.getCheckOrDefault<label>("maxSubSteps", 100000, labelMinMax::ge(1));
     params_.maxIterations = d.getCheckOrDefault<label>
         ("maxIterations", params_.maxIterations, labelMinMax::ge(1));
     params_.tolerance = d.getCheckOrDefault<scalar>
@@ -998,7 +999,7 @@ Foam::chainCloud::chainCloud
     carrier_(carrier ? new carrierFields(*carrier) : nullptr),
     alphacMin_(0), maxClippedFraction_(0), smoothingLength_(0),
     clippedVolume_(0), segmentVolume_(0),
-    nSubsteps_(0), nIterations_(0), nContacts_(0),
+    nSubsteps_(0), nIterations_(0), nContacts_(0), maxSubSteps_(100000),
     maxOverlap_(0), maxJointError_(0), cpuTime_(0), coreTime_(0)
 {
     if (mesh.nSolutionD() == 1)
@@ -1317,29 +1318,56 @@ void Foam::chainCloud::buildSystem
 }
 
 
-void Foam::chainCloud::subStepCollapsed
+void Foam::chainCloud::stepTooLarge
 (
-    scalar hStable,
+    scalar h,
     scalar left,
     const labelList& ids
-) const
+)
 {
-    // name the chain and the quantity that drove the sub-step to nothing
+    // name the time, the criterion that sets the sub-step, its chain and
+    // the quantity: the step cannot be taken in at most maxSubSteps
+    const ChainSystem::StepLimit l = system_.stableTimeStepLimit();
     int worst;
     bool finite;
     const scalar vMax = system_.fastestChain(worst, finite);
-    const word what(finite ? "speed" : "non-finite state");
+    const bool loads = forces_.size() && 0.5*tauForces_ < l.h;
+    const int chain = finite ? (l.chain >= 0 ? l.chain : worst) : worst;
     label id = -1;
-    if (worst >= 0 && worst < ids.size()) id = ids[worst];
+    if (chain >= 0 && chain < ids.size()) id = ids[chain];
+    const Time& rt = mesh_.time();
     FatalErrorInFunction
-        << "Time " << mesh_.time().timeName() << ": the chain sub-step "
-        << "collapsed (" << left << " s of the step left; stable step of the "
-        << "chain core " << hStable << " s, half the loads' relaxation time "
-        << 0.5*tauForces_ << " s)." << nl << "    Chain " << id << " (local "
-        << worst << "): " << what;
-    if (what == "speed") FatalError<< " " << vMax << " m/s";
-    FatalError<< nl << "    Reduce deltaT or maxDeltaT, or check the forces "
-        << "and the contact stiffness in " << dict_.name() << exit(FatalError);
+        << "Time " << rt.timeName() << ": the time step " << rt.deltaTValue()
+        << " s is too large for the chains: the chain sub-step collapsed to "
+        << h << " s (" << left << " s of the step left, at most "
+        << maxSubSteps_ << " sub-steps: maxSubSteps)." << nl
+        << "    Limited by: ";
+    if (!finite)
+    {
+        FatalError<< "a non-finite state (NaN or Inf): Chain " << id
+            << " (local " << chain << ")";
+    }
+    else if (loads)
+    {
+        FatalError<< "the loads' relaxation time m|u|/|F| (half of it, "
+            << 0.5*tauForces_ << " s); the fastest is Chain " << id
+            << " at " << vMax << " m/s";
+    }
+    else
+    {
+        FatalError<< "the " << l.name() << " = " << l.h << " s: Chain " << id;
+        if (l.kind == ChainSystem::StepLimit::Kind::motion)
+        {
+            FatalError<< " moving at " << vMax << " m/s";
+        }
+        else if (l.kind == ChainSystem::StepLimit::Kind::jointSpring && chain >= 0)
+        {
+            FatalError<< " (rate " << system_.chains()[chain].springRate() << " 1/s)";
+        }
+    }
+    FatalError<< nl << "    Reduce deltaT or maxDeltaT, raise maxSubSteps, or "
+        << "check the forces, the joint and contact stiffness in "
+        << dict_.name() << exit(FatalError);
 }
 
 
@@ -1407,9 +1435,16 @@ void Foam::chainCloud::evolve()
             if (forces_.size()) h = min(h, 0.5*tauForces_);
             if (parallel) reduce(h, minOp<scalar>());
             if (tEnd - system_.time() - h < 0.01*h) h = tEnd - system_.time();
-            if (!(h > 1e-9*dt))
+            // the step must be taken in at most maxSubSteps: a step too
+            // large for the stiffness (or a non-finite chain) stops here
+            const scalar left = tEnd - system_.time();
+            if
+            (
+                !(h > 1e-9*dt)
+             || !(scalar(system_.statistics().totalSteps - steps0) + left/h <= maxSubSteps_)
+            )
             {
-                subStepCollapsed(hStable, tEnd - system_.time(), ids);
+                stepTooLarge(h, left, ids);
             }
             if (forces_.size())
             {

@@ -168,13 +168,15 @@ private:
 
     // Step statistics (last evolve)
     label nSubsteps_, nIterations_, nContacts_;
+    //- Sub-steps per step at most (chainDynamics maxSubSteps)
+    label maxSubSteps_;
     scalar maxOverlap_, maxJointError_, cpuTime_, coreTime_;
 
     void readParameters();
     void readCoupling();
     void writeExits();
     void applyForces(scalar h);
-    void subStepCollapsed(scalar hStable, scalar left, const labelList& ids) const;
+    void stepTooLarge(scalar h, scalar left, const labelList& ids);
     void depositVolume();
     template<class Type>
     void smooth(GeometricField<Type, fvPatchField, volMesh>& f) const;
