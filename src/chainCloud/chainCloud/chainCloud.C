@@ -630,6 +630,10 @@ void Foam::chainCloud::readCoupling()
     (
         "smoothingLength", 0, scalarMinMax::ge(0)
     );
+    maxSegmentCells_ = d.getCheckOrDefault<scalar>
+    (
+        "maxSegmentCells", 3, scalarMinMax::ge(SMALL)
+    );
     alphap_.reset
     (
         new volScalarField
@@ -1000,6 +1004,7 @@ Foam::chainCloud::chainCloud
     alphacMin_(0), maxClippedFraction_(0), smoothingLength_(0),
     clippedVolume_(0), segmentVolume_(0),
     nSubsteps_(0), nIterations_(0), nContacts_(0), maxSubSteps_(100000),
+    maxSegmentCells_(3),
     maxOverlap_(0), maxJointError_(0), cpuTime_(0), coreTime_(0)
 {
     if (mesh.nSolutionD() == 1)
@@ -1180,6 +1185,32 @@ bool Foam::chainCloud::addChain
         minOp<label>()
     );
     if (owner == Pstream::nProcs()) return false;
+
+    if (coupled() && owner == Pstream::myProcNo())
+    {
+        // the documented cell-size limit of the coupling: the drag samples
+        // the gas at two Gauss points per segment (cell values), so a
+        // segment may span at most maxSegmentCells cells
+        const scalar depth = mesh_.bounds().max().z() - mesh_.bounds().min().z();
+        const scalar V = mesh_.V()[celli];
+        const scalar dx = twoD() ? std::sqrt(V/depth) : std::cbrt(V);
+        for (int i = 0; i < c.nSegments(); ++i)
+        {
+            const scalar L = c.segment(i).length;
+            if (L > maxSegmentCells_*dx*(1 + 1e-9))
+            {
+                FatalIOErrorInFunction(dict_)
+                    << "Injection model " << injector << ": a segment "
+                    << L << " m long in cell " << celli << " at " << x
+                    << " of size " << dx << " m spans " << L/dx
+                    << " cells, more than coupling/maxSegmentCells "
+                    << maxSegmentCells_ << " (the drag samples the gas at "
+                    << "two points per segment)" << nl << "    Use shorter "
+                    << "segments (more per chain) or a coarser mesh"
+                    << exit(FatalIOError);
+            }
+        }
+    }
 
     const label id = nextChainId_++;
     if (owner == Pstream::myProcNo())

@@ -170,6 +170,8 @@ private:
     label nSubsteps_, nIterations_, nContacts_;
     //- Sub-steps per step at most (chainDynamics maxSubSteps)
     label maxSubSteps_;
+    //- Segment length at most this many cell sizes (coupling)
+    scalar maxSegmentCells_;
     scalar maxOverlap_, maxJointError_, cpuTime_, coreTime_;
 
     void readParameters();
