@@ -65,3 +65,7 @@ foreach(allrun ${TUTORIAL_ALLRUNS})
                    bash ${CMAKE_CURRENT_SOURCE_DIR}/regression/run ${tname})
   set_tests_properties(regression.${tname} PROPERTIES TIMEOUT 1200 LABELS regression)
 endforeach()
+
+# Long runs of the tutorials under load from a second process (tests/long/run)
+add_test(NAME long.tutorials COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/run ${CMAKE_CURRENT_BINARY_DIR}/long)
+set_tests_properties(long.tutorials PROPERTIES TIMEOUT 2400 LABELS long)
