@@ -1147,6 +1147,7 @@ void ChainSystem::chainsOf(const std::vector<Contact>& cs, std::vector<int>& out
 double ChainSystem::substep(double hMax)
 {
     update();
+    specApproach_.clear();
     double h = hMax;
     const bool impulsive = model_->impulsive();
     // touch: impacts land within it (exact timing). A contact within the
@@ -1240,6 +1241,8 @@ double ChainSystem::substep(double hMax)
         const double deep = 0.125*minDiameter_;
         std::vector<Contact> active;
         active.reserve(contacts_.size());
+        std::vector<double> approach;     // -v_n of a speculative impact, else 0
+        approach.reserve(contacts_.size());
         for (Contact& c : contacts_)
         {
             c.lo = 0;
@@ -1248,16 +1251,24 @@ double ChainSystem::substep(double hMax)
             {
                 c.target = (c.gap > 0) ? -c.gap/h : 0.0;
                 active.push_back(c);
+                approach.push_back(0);
             }
             else if (closureLeft && -(c.gap + h*vn) > deep)
             {
                 c.target = -c.gap/h;
                 active.push_back(c);
+                approach.push_back(-vn);
             }
         }
         warmStart(active, specCache_);
         stats_.iterations += solve(active, true);
         store(active, specCache_);
+        // the impacts stopped here at contact: the end of the step sends
+        // them apart at e times their approach speed
+        for (size_t k = 0; k < active.size(); ++k)
+        {
+            if (approach[k] > 0) specApproach_[active[k].key] = approach[k];
+        }
 
         // Overlaps are removed by a split impulse: pseudo-velocities that
         // move the positions apart (at most recoverySpeed) in this drift
@@ -1350,11 +1361,27 @@ double ChainSystem::substep(double hMax)
         warmStart(contacts_, impactCache_);
         stats_.iterations += solve(contacts_, true);
 
-        // Poisson restitution: P_r = e P_c for real impacts
+        // Poisson restitution: P_r = e P_c for real impacts. An impact that
+        // a speculative contact stopped (its compression impulse split
+        // between the two passes, and possibly shared with the chains
+        // behind it) leaves at e times its approach speed instead: a
+        // separation target of the re-solve, which adds no more impulse
+        // than that takes (Newton's law, the same for a two-body impact)
         const double e = p_.contact.restitution;
         int nImp = 0;
         for (Contact& c : contacts_)
         {
+            if (e > 0 && !specApproach_.empty())
+            {
+                const auto it = specApproach_.find(c.key);
+                if (it != specApproach_.end())
+                {
+                    c.target = e*it->second;
+                    ++nImp;
+                    c.lo = c.lambda(0);
+                    continue;
+                }
+            }
             const double Pc = c.lambda(0);
             if (e > 0 && c.vn0 < -vRest && Pc > 0)
             {

@@ -38,8 +38,14 @@ Description
         Speculative contacts keep fast segments from tunnelling for any
         motionFraction up to 4 (the broad-phase cells widen with it); a
         pair that would close deeper than d/8 within one step is stopped at
-        contact without restitution, so large fractions trade the
-        restitution of fast impacts for speed (the drum tutorial uses 2).
+        contact, and the end of the step sends it apart at e times its
+        approach speed (a separation target of the restitution re-solve:
+        its compression impulse is split between the two passes and may be
+        shared with the chains behind it, so Poisson's e P_c of the last
+        pass alone would lose it), so a fast impact rebounds at e v
+        whatever the step
+        (Bounce.SpeculativeImpactRestitutes: e 0, 0.4, 0.9 within 2 % at
+        0.2 and 1 ms steps, 2 m/s onto a floor).
 
     Sub-stepping inside a fluid step
         advance(Dt) takes as many stable steps as needed to reach t + Dt
@@ -331,6 +337,9 @@ private:
     std::vector<double> flat_;
     std::vector<double> arena_;
     std::unordered_map<uint64_t, Vec3> specCache_, impactCache_, history_;
+    //- Impacts caught by speculative contacts in this sub-step: their
+    //  approach speed -v_n before the speculative pass stopped them
+    std::unordered_map<uint64_t, double> specApproach_;
 
     StepStatistics stats_;
 };

@@ -75,3 +75,43 @@ TEST(Bounce, ApexHeightsAndTimeToRest)
     const double Tinf = std::sqrt(2*h0/g)*(1 + e)/(1 - e);
     EXPECT_LE(std::abs(tRest - Tinf), 2*p.contact.restitutionThreshold/(g*(1 - e)) + 2*p.maxStep + crossing);
 }
+
+
+// A fast impact caught by a speculative contact (the step is not cut at the
+// impact time and the segment would close deeper than d/8 within it) still
+// restitutes: Poisson's law on the whole compression impulse, the
+// speculative pass's and the end-of-step pass's together. A flat rod hits a
+// floor at 2 m/s with steps of 1 ms (2 mm of travel, d = 1 mm): it must
+// leave at e v whatever the step, as with exact impact timing.
+TEST(Bounce, SpeculativeImpactRestitutes)
+{
+    for (const double e : {0.0, 0.4, 0.9})
+    {
+        for (const double h : {2e-4, 1e-3})
+        {
+            SCOPED_TRACE("e " + std::to_string(e) + ", h " + std::to_string(h));
+            SystemParameters p = params2D("impulse");
+            p.exactImpactTiming = false;
+            p.gravity.setZero();
+            p.contact.restitution = e;
+            p.contact.friction = 0.3;
+            p.maxStep = h;
+            p.motionFraction = 4;
+            p.tolerance = 1e-12;
+            p.maxIterations = 500;
+            ChainSystem sys(p);
+            sys.addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
+            Chain c = Chain::uniform(Dimension::two, 3, rod(0.01, 1e-3));
+            c.setStraight(Vec3(0, 0.5e-3 + 0.37*h*2, 0), Vec3(1, 0, 0));
+            c.setRigidVelocity(Vec3(0, -2, 0), Vec3::Zero());
+            sys.addChain(c);
+            for (int k = 0; k < 20; ++k) sys.step(h);
+            ASSERT_TRUE(allFinite(sys));
+            const Chain& r = sys.chains()[0];
+            double vy = 0;
+            for (int i = 0; i < 3; ++i) vy += r.pointVelocity(i, r.centre(i))(1)/3;
+            EXPECT_NEAR(vy, 2*e, 0.02*2*e + 1e-6);
+            EXPECT_GT(r.centre(1)(1), 0.5e-3 - 2e-6);     // on or above the floor
+        }
+    }
+}
