@@ -279,11 +279,9 @@ Vec3 ChainSystem::wrap(Vec3 x) const
 }
 
 
-double ChainSystem::maxPointSpeed() const
+double ChainSystem::maxWallSpeed() const
 {
-    int fastest;
-    bool finite;
-    double v = fastestChain(fastest, finite);
+    double v = 0;
     for (const Wall& w : walls_)
     {
         if (w.moves())
@@ -292,6 +290,14 @@ double ChainSystem::maxPointSpeed() const
         }
     }
     return v;
+}
+
+
+double ChainSystem::maxPointSpeed() const
+{
+    int fastest;
+    bool finite;
+    return std::max(fastestChain(fastest, finite), maxWallSpeed());
 }
 
 
@@ -314,7 +320,7 @@ ChainSystem::StepLimit ChainSystem::stableTimeStepLimit()
     int fastest;
     bool finite;
     const double vChains = fastestChain(fastest, finite);
-    const double v = maxPointSpeed();
+    const double v = std::max(vChains, maxWallSpeed());
     // a chain whose state is not finite has no stable step: 0 stops the
     // run, naming it
     if (!finite) limit(0, StepLimit::Kind::motion, fastest);

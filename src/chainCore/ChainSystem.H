@@ -291,6 +291,7 @@ private:
     void chainsOf(const std::vector<Contact>& cs, std::vector<int>& out) const;
     double detectionGap(double h, double vMax) const;
     double maxPointSpeed() const;
+    double maxWallSpeed() const;        // fastest point of a moving wall
 
     SystemParameters p_;
     std::unique_ptr<ContactModel> model_;

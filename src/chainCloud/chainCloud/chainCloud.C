@@ -578,6 +578,15 @@ bool Foam::chainCloud::isWall(const label patchi) const
 
 Foam::label Foam::chainCloud::findCell(const Vec3& xv, const label chaini) const
 {
+    return findCellNear
+    (
+        xv, chaini >= 0 && chaini < chainCells_.size() ? chainCells_[chaini] : -1
+    );
+}
+
+
+Foam::label Foam::chainCloud::findCellNear(const Vec3& xv, const label hint) const
+{
     point x(xv.x(), xv.y(), xv.z());
     if (twoD()) x.z() = zMid_;
     if (system_.nPeriodic())
@@ -586,8 +595,6 @@ Foam::label Foam::chainCloud::findCell(const Vec3& xv, const label chaini) const
         const Vec3 w = system_.wrap(Vec3(x.x(), x.y(), x.z()));
         x = point(w.x(), w.y(), w.z());
     }
-    const label hint =
-        chaini >= 0 && chaini < chainCells_.size() ? chainCells_[chaini] : -1;
     if (hint >= 0)
     {
         if (mesh_.pointInCell(x, hint, polyMesh::FACE_PLANES)) return hint;
@@ -610,6 +617,16 @@ Foam::label Foam::chainCloud::findCell(const Vec3& xv, const label chaini) const
     }
     const label celli = mesh_.findCell(x, polyMesh::CELL_TETS);
     return celli >= 0 ? celli : hint;
+}
+
+
+Foam::scalar Foam::chainCloud::cellSize(const label celli) const
+{
+    // the edge of a cube (3D) or of a square of the slab's depth (2D) of
+    // the cell's volume
+    const scalar V = mesh_.V()[celli];
+    if (!twoD()) return std::cbrt(V);
+    return std::sqrt(V/(mesh_.bounds().max().z() - mesh_.bounds().min().z()));
 }
 
 
@@ -685,7 +702,6 @@ void Foam::chainCloud::depositVolume()
     scalarField& a = alphap_->primitiveFieldRef();
     a = 0;
     const scalarField& V = mesh_.V();
-    const scalar depth = mesh_.bounds().max().z() - mesh_.bounds().min().z();
     segmentVolume_ = 0;
     label k = 0;
     chainCells_.setSize(size());
@@ -695,7 +711,7 @@ void Foam::chainCloud::depositVolume()
     {
         const Chain c(p.makeChain(dim_));
         const label hint = p.cell();
-        const scalar dx = twoD() ? std::sqrt(V[hint]/depth) : std::cbrt(V[hint]);
+        const scalar dx = cellSize(hint);
         for (int i = 0; i < c.nSegments(); ++i)
         {
             const SegmentProperties& sp = c.segment(i);
@@ -1191,9 +1207,7 @@ bool Foam::chainCloud::addChain
         // the documented cell-size limit of the coupling: the drag samples
         // the gas at two Gauss points per segment (cell values), so a
         // segment may span at most maxSegmentCells cells
-        const scalar depth = mesh_.bounds().max().z() - mesh_.bounds().min().z();
-        const scalar V = mesh_.V()[celli];
-        const scalar dx = twoD() ? std::sqrt(V/depth) : std::cbrt(V);
+        const scalar dx = cellSize(celli);
         for (int i = 0; i < c.nSegments(); ++i)
         {
             const scalar L = c.segment(i).length;

@@ -259,6 +259,12 @@ public:
         //- Cell holding x, searched from the cell of chain chaini's mass
         //  centre (core order); that cell if x is outside the mesh
         label findCell(const chainCore::Vec3& x, const label chaini) const;
+        //- The same from a given cell (the hint), e.g. a parcel's own cell
+        label findCellNear(const chainCore::Vec3& x, const label hintCell) const;
+
+        //- Size of a cell: edge of the cube of its volume, in 2D of the
+        //  square of its volume over the slab depth
+        scalar cellSize(const label celli) const;
 
         //- Momentum dI [kg m/s] given to the gas in celli, with the
         //  implicit coefficient dK [kg] (d dI/d U_gas = -dK)

@@ -59,25 +59,9 @@ Foam::chainCloudFunctions::decompositionWeights::count() const
         const chainCore::Chain c = p.makeChain(owner_.dimension());
         for (int i = 0; i < c.nSegments(); ++i)
         {
-            const chainCore::Vec3& xv = c.centre(i);
-            point x(xv.x(), xv.y(), xv.z());
-            if (owner_.twoD()) x.z() = owner_.zMid();
-            // the segment centres lie in or next to the chain's cell: look
-            // there first (a search of the whole mesh per segment and step
-            // was 5 % of a drum step)
-            label celli = -1;
-            if (mesh.pointInCell(x, p.cell(), polyMesh::FACE_PLANES))
-            {
-                celli = p.cell();
-            }
-            else
-            {
-                for (const label nbr : mesh.cellCells()[p.cell()])
-                {
-                    if (mesh.pointInCell(x, nbr, polyMesh::FACE_PLANES)) { celli = nbr; break; }
-                }
-            }
-            if (celli < 0) celli = mesh.findCell(x);
+            // searched from the chain's own cell outwards (a search of the
+            // whole mesh per segment and step was 5 % of a drum step)
+            label celli = owner_.findCellNear(c.centre(i), p.cell());
             if (celli < 0) celli = p.cell();
             n[celli] += 1;
         }

@@ -158,21 +158,26 @@ Chain Foam::chainInjectionModel::makeChain
 }
 
 
-bool Foam::chainInjectionModel::fits(const Chain& c, scalar clearance) const
+Foam::label Foam::chainInjectionModel::pointOutside(const Chain& c, point& x) const
 {
-    const fvMesh& mesh = owner_.mesh();
-    bool ok = true;
     // every segment end and centre in some cell of some processor
-    for (label i = 0; i < c.nSegments() && ok; ++i)
+    const fvMesh& mesh = owner_.mesh();
+    for (label i = 0; i < c.nSegments(); ++i)
     {
         for (const Vec3& y : {c.segmentStart(i), c.centre(i), c.segmentEnd(i)})
         {
-            const label celli = mesh.findCell(point(y.x(), y.y(), y.z()));
-            const bool inside = returnReduce(celli >= 0, orOp<bool>());
-            if (!inside) { ok = false; break; }
+            x = point(y.x(), y.y(), y.z());
+            if (!returnReduce(mesh.findCell(x) >= 0, orOp<bool>())) return i;
         }
     }
-    if (!ok) return false;
+    return -1;
+}
+
+
+bool Foam::chainInjectionModel::fits(const Chain& c, scalar clearance) const
+{
+    point x;
+    if (pointOutside(c, x) >= 0) return false;
 
     // off the walls and flights of this processor
     bool clear = true;

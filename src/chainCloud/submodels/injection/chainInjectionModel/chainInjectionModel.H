@@ -39,6 +39,7 @@ SourceFiles
 
 #include "chainCore.H"
 #include "dictionary.H"
+#include "point.H"
 #include "runTimeSelectionTables.H"
 #include "autoPtr.H"
 #include "vector.H"
@@ -85,6 +86,10 @@ protected:
         const vector& x,
         const std::vector<chainCore::Vec3>& axes
     ) const;
+
+    //- The first segment with an end or its centre (x) outside the mesh
+    //  on every processor, or -1 (collective)
+    label pointOutside(const chainCore::Chain& c, point& x) const;
 
     //- Whole chain inside the mesh and at least clearance off every wall
     //  and flight (collective)

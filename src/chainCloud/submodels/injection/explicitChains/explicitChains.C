@@ -108,22 +108,15 @@ void Foam::chainInjectionModels::explicitChains::inject(scalar t0, scalar t1)
         const vector w(d.getOrDefault<vector>("omega", Zero));
         c.setRigidVelocity(Vec3(U.x(), U.y(), U.z()), Vec3(w.x(), w.y(), w.z()));
         const label type = d.getOrDefault<label>("typeId", typeId_);
-        // every segment end inside the mesh (on some processor): a chain
-        // across a wall or boundary is an error naming the point
-        for (int k = 0; k < c.nSegments(); ++k)
+        // a chain across a wall or boundary is an error naming the point
+        point x;
+        const label k = pointOutside(c, x);
+        if (k >= 0)
         {
-            for (const Vec3& y : {c.segmentStart(k), c.segmentEnd(k)})
-            {
-                const point x(y.x(), y.y(), y.z());
-                if (!returnReduce(owner_.mesh().findCell(x) >= 0, orOp<bool>()))
-                {
-                    FatalIOErrorInFunction(d)
-                        << "Chain " << i << " in " << source_ << ": segment "
-                        << k << " reaches " << x << ", which lies outside the"
-                        << " mesh (across a wall or boundary)"
-                        << exit(FatalIOError);
-                }
-            }
+            FatalIOErrorInFunction(d)
+                << "Chain " << i << " in " << source_ << ": segment " << k
+                << " reaches " << x << ", which lies outside the mesh (across"
+                << " a wall or boundary)" << exit(FatalIOError);
         }
         if (!owner_.addChain(c, type, name_))
         {
