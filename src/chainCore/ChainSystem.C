@@ -1513,6 +1513,19 @@ Vec3 ChainSystem::linearMomentum() const
 }
 
 
+std::vector<std::vector<int>> ChainSystem::contactCounts() const
+{
+    std::vector<std::vector<int>> n(chains_.size());
+    for (size_t k = 0; k < chains_.size(); ++k) n[k].assign(chains_[k].nSegments(), 0);
+    for (const Contact& c : contacts_)
+    {
+        ++n[c.ca][c.sa];
+        if (c.cb >= 0) ++n[c.cb][c.sb];
+    }
+    return n;
+}
+
+
 double ChainSystem::maxJointError() const
 {
     double e = 0;

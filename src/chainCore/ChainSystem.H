@@ -242,6 +242,13 @@ public:
 
     const StepStatistics& statistics() const { return stats_; }
 
+    //- Contacts of the last step per segment: counts[chain][segment], a
+    //  pair counted for both segments, a wall contact for its segment
+    //  (touching contacts of the impulse model, overlapping ones of the
+    //  soft models). The work of a step grows with them: what a
+    //  fibre-weighted decomposition balances
+    std::vector<std::vector<int>> contactCounts() const;
+
 
 private:
 

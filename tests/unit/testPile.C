@@ -63,3 +63,40 @@ TEST(Pile, DenseBedRestsWithoutSinkingOrJitter)
     EXPECT_LT(worstKE/mass, 1e-6*9.81*s.diameter);
     for (const Chain& c : sys.chains()) EXPECT_GT(c.centre(0).y(), 0.0);
 }
+
+
+// The contacts per segment that the fibre-weighted decomposition weighs:
+// a rod on the floor under another rod counts the floor's contacts and the
+// pair's, the rod on top the pair's alone, a rod in the air none
+TEST(Pile, ContactCountsPerSegment)
+{
+    SystemParameters p = params2D();
+    p.contact.restitution = 0;
+    p.maxStep = 1e-4;
+    ChainSystem sys(p);
+    sys.addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
+    const SegmentProperties s = rod(0.01, 1e-3);
+    const double r = 0.5*s.diameter;
+    for (const double y : {r, 3*r, 0.05})
+    {
+        Chain c = Chain::uniform(Dimension::two, 2, s);
+        c.setStraight(Vec3(0, y, 0), Vec3::UnitX());
+        c.setAllJoints({1e-6, 1e-9});
+        sys.addChain(c);
+    }
+    sys.advance(2e-4);
+    const std::vector<std::vector<int>> n = sys.contactCounts();
+    ASSERT_EQ(n.size(), 3u);
+    int bottom = 0, top = 0, air = 0;
+    for (int i = 0; i < 2; ++i)
+    {
+        EXPECT_GE(n[0][i], 2) << "segment " << i << " of the bottom rod: floor and rod above";
+        EXPECT_GE(n[1][i], 1) << "segment " << i << " of the top rod";
+        bottom += n[0][i]; top += n[1][i]; air += n[2][i];
+    }
+    EXPECT_EQ(air, 0);
+    // every contact is the bottom rod's (floor or pair); the pairs are the
+    // top rod's too
+    EXPECT_EQ(bottom, sys.statistics().nContacts);
+    EXPECT_LT(top, bottom);
+}

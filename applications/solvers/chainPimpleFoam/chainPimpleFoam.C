@@ -112,6 +112,7 @@ int main(int argc, char *argv[])
         );
         cloudVolSUSu.primitiveFieldRef() = -cloudSU.source()/mesh.V();
         cloudVolSUSu.correctBoundaryConditions();
+        #include "cloudForceOnInlets.H"
         cloudSU.source() = Zero;
         tCoupling += splitClock.timeIncrement();
 

@@ -1580,6 +1580,21 @@ void Foam::chainCloud::evolve()
 }
 
 
+Foam::Map<Foam::labelList>
+Foam::chainCloud::segmentContacts() const
+{
+    const std::vector<std::vector<int>> n(system_.contactCounts());
+    Map<labelList> t(2*nOwned_ + 1);
+    for (label k = 0; k < nOwned_ && k < label(n.size()); ++k)
+    {
+        labelList c(label(n[k].size()));
+        forAll(c, i) c[i] = n[k][i];
+        t.insert(systemIds_[k], c);
+    }
+    return t;
+}
+
+
 void Foam::chainCloud::info() const
 {
     const chainLedger::entry e = inDomain();

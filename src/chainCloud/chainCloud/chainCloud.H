@@ -237,6 +237,10 @@ public:
         scalar zMid() const { return zMid_; }
         chainCore::ChainSystem& system() { return system_; }
         const chainCore::ChainSystem& system() const { return system_; }
+
+        //- Contacts of the last chain-core step per segment of each owned
+        //  chain, by chain id (chainCore::ChainSystem::contactCounts)
+        Map<labelList> segmentContacts() const;
         chainLedger& ledger() { return ledger_; }
         const chainLedger& ledger() const { return ledger_; }
 

@@ -29,6 +29,7 @@ Foam::chainCloudFunctions::decompositionWeights::decompositionWeights
     field_(dict.getOrDefault<word>("field", "chainWeight")),
     cellCost_(dict.getOrDefault<scalar>("cellCost", 1)),
     segmentCost_(dict.getOrDefault<scalar>("segmentCost", 20)),
+    contactCost_(dict.getOrDefault<scalar>("contactCost", 0)),
     startTime_(dict.getOrDefault<scalar>("startTime", -GREAT)),
     sum_(owner.mesh().nCells(), 0),
     nSamples_(0)
@@ -46,24 +47,36 @@ Foam::chainCloudFunctions::decompositionWeights::decompositionWeights
             << "Entry 'segmentCost' of " << name << " must be >= 0: "
             << segmentCost_ << exit(FatalIOError);
     }
+    if (contactCost_ < 0)
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry 'contactCost' of " << name << " must be >= 0: "
+            << contactCost_ << exit(FatalIOError);
+    }
 }
 
 
 Foam::scalarField
-Foam::chainCloudFunctions::decompositionWeights::count() const
+Foam::chainCloudFunctions::decompositionWeights::cost() const
 {
     const fvMesh& mesh = owner_.mesh();
     scalarField n(mesh.nCells(), 0);
+    const Map<labelList> contacts
+    (
+        contactCost_ > 0 ? owner_.segmentContacts() : Map<labelList>()
+    );
     for (const chainParcel& p : owner_)
     {
         const chainCore::Chain c = p.makeChain(owner_.dimension());
+        const auto cc = contacts.cfind(p.chainId());
         for (int i = 0; i < c.nSegments(); ++i)
         {
             // searched from the chain's own cell outwards (a search of the
             // whole mesh per segment and step was 5 % of a drum step)
             label celli = owner_.findCellNear(c.centre(i), p.cell());
             if (celli < 0) celli = p.cell();
-            n[celli] += 1;
+            n[celli] += segmentCost_;
+            if (cc.found() && i < cc().size()) n[celli] += contactCost_*cc()[i];
         }
     }
     return n;
@@ -74,7 +87,7 @@ void Foam::chainCloudFunctions::decompositionWeights::postEvolve()
 {
     const Time& rt = owner_.mesh().time();
     if (rt.value() < startTime_ - 0.5*rt.deltaTValue()) return;
-    sum_ += count();
+    sum_ += cost();
     ++nSamples_;
 }
 
@@ -97,8 +110,7 @@ void Foam::chainCloudFunctions::decompositionWeights::write()
         dimensionedScalar("cellCost", dimless, cellCost_),
         zeroGradientFvPatchScalarField::typeName
     );
-    const scalarField n(nSamples_ ? scalarField(sum_/scalar(nSamples_)) : count());
-    w.primitiveFieldRef() += segmentCost_*n;
+    w.primitiveFieldRef() += nSamples_ ? scalarField(sum_/scalar(nSamples_)) : cost();
     w.correctBoundaryConditions();
     w.write();
 }

@@ -7,15 +7,27 @@ Class
 Description
     Fibre-weighted decomposition: writes, at every write time, the cell
     field
-        <field> = cellCost + segmentCost * n
-    with n the segment centres in the cell, averaged over every step since
-    startTime (a moving bed: a drum's bed is where it is on average; before
-    startTime, or with no step yet, the present chains), that decomposePar
-    reads as cell weights with METIS or scotch
+        <field> = cellCost + segmentCost * n + contactCost * c
+    with n the segment centres in the cell and c the contacts of those
+    segments (a pair counts for both segments), averaged over every step
+    since startTime (a moving bed: a drum's bed is where it is on average;
+    before startTime, or with no step yet, the present chains), that
+    decomposePar reads as cell weights with METIS, scotch or simple
     (decomposeParDict: weightField <field>;), so that a dense bed is shared
     evenly between the processors instead of the cells. The costs are
     relative: for a pure DEM run (chainDEMFoam) a cell costs almost nothing
     against a segment; for a coupled run a cell's gas solution counts.
+    The work of a dense bed is in its contacts: with the impulse model
+    (80 solver sweeps per sub-step) a contact costs about 40 segments in
+    the rotary drum (a sub-step of its 1000 chains, ~4500 contacts, takes
+    78 ms, against 0.4 us per segment for chains without contact), so
+    contactCost (e.g. 40 x segmentCost = 800) weighs the contacts in.
+    Measured on the drum on 2 ranks (tests/benchmarks/parallel.md; 0.4 s
+    of turning, the same state): segments alone, 15 % apart in chain-core
+    time per step, 28.6 and 30.5 s in two runs; contactCost 800, 8 % apart
+    but the cut crossed more contacts (3557 against 3431 summed over the
+    ranks, serial 2859) and took 30.5 s; contactCost 100, 32.9 s. Hence
+    the default 0 (segments alone).
     \verbatim
     weights
     {
@@ -23,6 +35,7 @@ Description
         field       chainWeight;    // default
         cellCost    1;              // default
         segmentCost 20;             // default
+        contactCost 0;              // default
         startTime   0.6;            // average from (default: the start)
     }
     \endverbatim
@@ -49,12 +62,13 @@ class decompositionWeights
     public chainCloudFunction
 {
     word field_;
-    scalar cellCost_, segmentCost_, startTime_;
+    scalar cellCost_, segmentCost_, contactCost_, startTime_;
     scalarField sum_;
     label nSamples_;
 
-    //- Segment centres per cell now
-    scalarField count() const;
+    //- The chains' cost per cell now: segmentCost per segment centre,
+    //  contactCost per contact of the segment
+    scalarField cost() const;
 
 public:
 
