@@ -51,6 +51,7 @@ int ChainSystem::addChain(const Chain& c)
     c.check();
     chains_.push_back(c);
     indexDirty_ = true;
+    candValid_ = false;
     dirty_ = true;
     return int(chains_.size()) - 1;
 }
@@ -67,6 +68,7 @@ void ChainSystem::addPeriodic(const Vec3& shift, const Vec3& point)
     q.hi = q.lo + L;
     periodic_.push_back(q);
     indexDirty_ = true;
+    candValid_ = false;
     dirty_ = true;
 }
 
@@ -76,6 +78,7 @@ void ChainSystem::clearChains()
     chains_.clear();
     clearContactMemory();
     indexDirty_ = true;
+    candValid_ = false;
     dirty_ = true;
 }
 
@@ -148,6 +151,7 @@ void ChainSystem::replaceChains
     contacts_.clear();
     chains_ = std::move(chains);
     indexDirty_ = true;
+    candValid_ = false;
     dirty_ = true;
 }
 
@@ -193,6 +197,7 @@ int ChainSystem::addWall(const Wall& w)
 {
     walls_.push_back(w);
     facesDirty_ = true;
+    candValid_ = false;
     planes_.clear();
     for (size_t k = 0; k < walls_.size(); ++k)
     {
@@ -364,6 +369,31 @@ double ChainSystem::detectionGap(double h, double vMax) const
 
 void ChainSystem::findCandidates(double maxGap)
 {
+    // a pair within maxGap now was within maxGap + 2 d + the walls' travel
+    // at the search, d the largest displacement of a segment centre since
+    if (candValid_ && centres_.size() == owner_.size())
+    {
+        double d2 = 0;
+        for (size_t k = 0; k < owner_.size(); ++k)
+        {
+            const Vec3 c = chains_[owner_[k].first].centre(owner_[k].second);
+            d2 = std::max(d2, (c - centres_[k]).squaredNorm());
+        }
+        if (std::isfinite(d2) && maxGap + 2*std::sqrt(d2) + wallMoved_ <= candGap_) return;
+    }
+    // the search takes the grid's whole margin (cells of maxExtent_ plus
+    // it): the larger gap lets more pairs through to the box test of the
+    // narrow phase, and the list lasts until the segments have moved half
+    // the margin left over
+    candGap_ = std::max(maxGap, cellSize_ - maxExtent_);
+    searchCandidates(candGap_);
+    wallMoved_ = 0;
+    candValid_ = true;
+}
+
+
+void ChainSystem::searchCandidates(double maxGap)
+{
     for (size_t k = 0; k < owner_.size(); ++k)
     {
         centres_[k] = chains_[owner_[k].first].centre(owner_[k].second);
@@ -458,17 +488,20 @@ void ChainSystem::findCandidates(double maxGap)
         }
     );
 
+    // in the order of their segments, not of the grid's cells: the contacts
+    // come out of the narrow phase in an order that does not depend on
+    // where the segments lie, nor on when the list was searched
+    std::sort
+    (
+        candidates_.begin(), candidates_.end(),
+        [](const Candidate& x, const Candidate& y)
+        {
+            return std::tie(x.a, x.b, x.shift) < std::tie(y.a, y.b, y.shift);
+        }
+    );
     if (!images_.empty())
     {
         // a pair across a periodic plane can be found from both sides
-        std::sort
-        (
-            candidates_.begin(), candidates_.end(),
-            [](const Candidate& x, const Candidate& y)
-            {
-                return std::tie(x.a, x.b, x.shift) < std::tie(y.a, y.b, y.shift);
-            }
-        );
         candidates_.erase
         (
             std::unique
@@ -1064,7 +1097,9 @@ void ChainSystem::softContactForces()
         for (auto& t : c.contactTorque()) t.setZero();
     }
     findCandidates(0.0);
-    narrowPhase(0.0, contacts_);
+    // forces summed in the candidates' order (by segment, whenever the
+    // list was searched)
+    narrowPhaseUnsorted(0.0, contacts_);
 
     std::unordered_map<uint64_t, Vec3> history;
     history.reserve(contacts_.size());
@@ -1317,6 +1352,9 @@ double ChainSystem::substep(double hMax)
     {
         for (const int k : pseudoChains_) chains_[k].speedsRef() -= uSave_[k];
     }
+    bool wallsMove = false;
+    for (const Wall& w : walls_) wallsMove = wallsMove || w.moves();
+    if (wallsMove) wallMoved_ += h*maxWallSpeed();    // the candidates' budget
     for (Wall& w : walls_)
     {
         if (!w.moves()) continue;

@@ -119,7 +119,7 @@ public:
     int addWall(const Wall& w);
 
     //- Replace wall k (a flight set to its position at a new time)
-    void setWall(int k, const Wall& w) { walls_[k] = w; facesDirty_ = true; }
+    void setWall(int k, const Wall& w) { walls_[k] = w; facesDirty_ = true; candValid_ = false; }
 
     //- Replace the state of chain k by c (the same segments): keeps the
     //  contact memory, so warm starts and tangential springs carry on
@@ -165,7 +165,7 @@ public:
 
     std::vector<Chain>& chains() { return chains_; }
     const std::vector<Chain>& chains() const { return chains_; }
-    std::vector<Wall>& walls() { return walls_; }
+    std::vector<Wall>& walls() { candValid_ = false; return walls_; }
     const SystemParameters& parameters() const { return p_; }
     const ContactModel& contactModel() const { return *model_; }
     int nSegments() const
@@ -283,7 +283,12 @@ private:
 
     void indexSegments();
     void computeAccelerations();
+    //- The broad phase's candidate pairs within maxGap: found again only
+    //  when the segments or walls have moved too far since the last search
+    //  (a Verlet list: the search takes the whole margin of the grid; the
+    //  segment centres of the search are kept and compared)
     void findCandidates(double maxGap);
+    void searchCandidates(double maxGap);
     void narrowPhase(double maxGap, std::vector<Contact>& out) const;
     void narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) const;
     void buildRows(std::vector<Contact>& cs);
@@ -313,6 +318,8 @@ private:
     double vMaxStep_ = 0;
     double vDetect_ = 0;
     bool facesDirty_ = true;
+    bool candValid_ = false;        // candidates_ were found with gap candGap_
+    double candGap_ = 0, wallMoved_ = 0;    // walls' travel since
     int cutsLeft_ = 0;
 
     BroadPhase grid_;
