@@ -51,7 +51,6 @@ int ChainSystem::addChain(const Chain& c)
     c.check();
     chains_.push_back(c);
     indexDirty_ = true;
-    candValid_ = false;
     dirty_ = true;
     return int(chains_.size()) - 1;
 }
@@ -68,7 +67,6 @@ void ChainSystem::addPeriodic(const Vec3& shift, const Vec3& point)
     q.hi = q.lo + L;
     periodic_.push_back(q);
     indexDirty_ = true;
-    candValid_ = false;
     dirty_ = true;
 }
 
@@ -78,7 +76,6 @@ void ChainSystem::clearChains()
     chains_.clear();
     clearContactMemory();
     indexDirty_ = true;
-    candValid_ = false;
     dirty_ = true;
 }
 
@@ -151,7 +148,6 @@ void ChainSystem::replaceChains
     contacts_.clear();
     chains_ = std::move(chains);
     indexDirty_ = true;
-    candValid_ = false;
     dirty_ = true;
 }
 
@@ -236,6 +232,7 @@ void ChainSystem::indexSegments()
     if (cell != cellSize_) facesDirty_ = true;
     cellSize_ = cell;
     centres_.resize(owner_.size());
+    candValid_ = false;             // the candidates name segments by index
 }
 
 
@@ -371,7 +368,7 @@ void ChainSystem::findCandidates(double maxGap)
 {
     // a pair within maxGap now was within maxGap + 2 d + the walls' travel
     // at the search, d the largest displacement of a segment centre since
-    if (candValid_ && centres_.size() == owner_.size())
+    if (candValid_)
     {
         double d2 = 0;
         for (size_t k = 0; k < owner_.size(); ++k)
@@ -1352,9 +1349,7 @@ double ChainSystem::substep(double hMax)
     {
         for (const int k : pseudoChains_) chains_[k].speedsRef() -= uSave_[k];
     }
-    bool wallsMove = false;
-    for (const Wall& w : walls_) wallsMove = wallsMove || w.moves();
-    if (wallsMove) wallMoved_ += h*maxWallSpeed();    // the candidates' budget
+    wallMoved_ += h*maxWallSpeed();     // the candidates' budget (0: no wall moves)
     for (Wall& w : walls_)
     {
         if (!w.moves()) continue;
