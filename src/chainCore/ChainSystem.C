@@ -1343,12 +1343,6 @@ double ChainSystem::substep(double hMax)
         }
     }
 
-    // drift
-    for (Chain& c : chains_) c.drift(h);
-    if (pseudo)
-    {
-        for (const int k : pseudoChains_) chains_[k].speedsRef() -= uSave_[k];
-    }
     wallMoved_ += h*maxWallSpeed();     // the candidates' budget (0: no wall moves)
     for (Wall& w : walls_)
     {
@@ -1359,21 +1353,42 @@ double ChainSystem::substep(double hMax)
     t_ += h;
     stats_.h = h;
 
-    // kick, implicit in the velocity-dependent terms (centripetal,
-    // gyroscopic, joint damping) by fixed-point iteration, which keeps the
-    // scheme second order; contact forces stay at their midpoint value
-    computeAccelerations();
-    uHalf_.resize(chains_.size());
-    for (size_t k = 0; k < chains_.size(); ++k)
+    // drift, then the kick, implicit in the velocity-dependent terms
+    // (centripetal, gyroscopic, joint damping) by one fixed-point
+    // iteration, which keeps the local error O(h^3); contact forces stay at
+    // their midpoint value. A chain's drift and kick need only its own
+    // state (the soft contact forces aside, summed first over all the
+    // drifted chains), so they run in one pass over the chains, each chain
+    // warm in cache from its drift to its kick.
+    if (!impulsive)
     {
-        uHalf_[k] = chains_[k].speeds();
-        chains_[k].speedsRef() = uHalf_[k] + 0.5*h*chains_[k].acceleration();
+        for (Chain& c : chains_) c.drift(h);
+        softContactForces();
     }
-    // one fixed-point iteration keeps the local error O(h^3)
+    VecX& uHalf = uHalf_;
+    size_t nextPseudo = 0;
     for (size_t k = 0; k < chains_.size(); ++k)
     {
-        chains_[k].recomputeAcceleration(p_.gravity);
-        chains_[k].speedsRef() = uHalf_[k] + 0.5*h*chains_[k].acceleration();
+        Chain& c = chains_[k];
+        if (impulsive)
+        {
+            c.drift(h);
+            // the split impulse's pseudo-speeds moved the positions only
+            if
+            (
+                pseudo && nextPseudo < pseudoChains_.size()
+             && pseudoChains_[nextPseudo] == int(k)
+            )
+            {
+                c.speedsRef() -= uSave_[k];
+                ++nextPseudo;
+            }
+        }
+        c.computeAcceleration(p_.gravity);
+        uHalf = c.speeds();
+        c.speedsRef() = uHalf + 0.5*h*c.acceleration();
+        c.recomputeAcceleration(p_.gravity);
+        c.speedsRef() = uHalf + 0.5*h*c.acceleration();
     }
 
     if (impulsive && !chains_.empty())

@@ -344,7 +344,8 @@ private:
     mutable std::vector<std::pair<double, uint32_t>> heightScratch_;
     mutable std::vector<Vec3> boxLo_, boxHi_;       // capsule boxes (narrow phase)
     mutable std::vector<Vec3> faceLo_, faceHi_;     // face walls' boxes, by wall
-    std::vector<VecX> uHalf_, uSave_;
+    VecX uHalf_;                    // scratch of the kick
+    std::vector<VecX> uSave_;
     std::vector<size_t> speedOffset_;
     std::vector<int> touched_, pseudoChains_;
     std::vector<int> islandOf_, touchedIndex_, islandKey_;
