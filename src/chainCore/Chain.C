@@ -49,7 +49,6 @@ void Chain::resize()
     nDofs_ = nT_ + nR_*(rigid_ ? 1 : N);
     u_ = VecX::Zero(nDofs_);
     a_ = VecX::Zero(nDofs_);
-    Q_ = VecX::Zero(nDofs_);
     M_ = MatX::Zero(nDofs_, nDofs_);
     L_ = MatX::Zero(nDofs_, nDofs_);
 }
@@ -521,12 +520,13 @@ void Chain::recomputeAcceleration(const Vec3& g)
     for (int i = 0; i < N; ++i) T[i] = Text_[i] + Tcon_[i];
     addSpringTorques(T);
 
-    Q_.setZero();
+    // the generalized forces Q are summed into a_, then solved in place
+    a_.setZero();
     const bool free = (root_ == RootCondition::free);
     thread_local std::vector<Vec3> w;
     w.resize(N);
     for (int j = 0; j < N; ++j) w[j] = omegaOf(j);
-    double* Q = Q_.data();
+    double* Q = a_.data();
     for (int i = 0; i < N; ++i)
     {
         const double m = seg_[i].mass();
@@ -568,10 +568,9 @@ void Chain::recomputeAcceleration(const Vec3& g)
             const double It = seg_[i].inertiaTransverse();
             const double Ia = seg_[i].inertiaAxial();
             const Vec3 Iw = It*w[i] + (Ia - It)*t_[i].dot(w[i])*t_[i];
-            Q_.segment<3>(rotCol(i)) += T[i] - w[i].cross(Iw);
+            a_.segment<3>(rotCol(i)) += T[i] - w[i].cross(Iw);
         }
     }
-    a_ = Q_;
     solveMass(a_.data());
 }
 
@@ -690,10 +689,16 @@ namespace
 
 double Chain::maxPointSpeed() const
 {
+    const int N = nSegments();
+    const bool free = (root_ == RootCondition::free);
+    const Vec3 vb = v0();
     double v = 0;
-    for (int i = 0; i < nSegments(); ++i)
+    for (int i = 0; i < N; ++i)
     {
-        const double vi = velocity(i).norm() + omega(i).norm()*0.5*seg_[i].length;
+        Vec3 vc = vb;
+        const int jEnd = free ? N : i + 1;
+        for (int j = 0; j < jEnd; ++j) vc += omegaOf(j).cross(centreLever(i, j));
+        const double vi = vc.norm() + omegaOf(i).norm()*0.5*seg_[i].length;
         if (!std::isfinite(vi)) return vi;
         v = std::max(v, vi);
     }

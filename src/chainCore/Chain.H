@@ -266,7 +266,7 @@ private:
     MatX L_;                    // Cholesky factor of M_ (lower triangle)
     mutable MatX Minv_;
     mutable bool minvValid_ = false;
-    VecX Q_, a_;
+    VecX a_;
 
 
     // loads

@@ -206,6 +206,7 @@ int ChainSystem::addWall(const Wall& w)
 void ChainSystem::indexSegments()
 {
     owner_.clear();
+    segReach_.clear();
     chainFirst_.clear();
     maxExtent_ = 0;
     minDiameter_ = std::numeric_limits<double>::max();
@@ -218,6 +219,7 @@ void ChainSystem::indexSegments()
         {
             owner_.emplace_back(int(c), s);
             const SegmentProperties& sp = chains_[c].segment(s);
+            segReach_.push_back(0.5*sp.length + sp.radius());
             maxExtent_ = std::max(maxExtent_, sp.length + sp.diameter);
             minDiameter_ = std::min(minDiameter_, sp.diameter);
             maxDiameter_ = std::max(maxDiameter_, sp.diameter);
@@ -245,25 +247,20 @@ double ChainSystem::fastestChain(int& chain, bool& finite) const
     finite = true;
     for (size_t k = 0; k < chains_.size(); ++k)
     {
-        const Chain& c = chains_[k];
-        for (int i = 0; i < c.nSegments(); ++i)
+        const double vi = chains_[k].maxPointSpeed();
+        if (!std::isfinite(vi))
         {
-            const double vi =
-                c.velocity(i).norm() + c.omega(i).norm()*0.5*c.segment(i).length;
-            if (!std::isfinite(vi))
-            {
-                if (finite) chain = int(k);
-                finite = false;
-            }
-            else if (finite && (vi > v || chain < 0))
-            {
-                v = vi;
-                chain = int(k);
-            }
-            else if (vi > v)
-            {
-                v = vi;
-            }
+            if (finite) chain = int(k);
+            finite = false;
+        }
+        else if (finite && (vi > v || chain < 0))
+        {
+            v = vi;
+            chain = int(k);
+        }
+        else if (vi > v)
+        {
+            v = vi;
         }
     }
     return v;
@@ -371,10 +368,13 @@ void ChainSystem::findCandidates(double maxGap)
     if (candValid_)
     {
         double d2 = 0;
-        for (size_t k = 0; k < owner_.size(); ++k)
+        size_t k = 0;
+        for (const Chain& ch : chains_)
         {
-            const Vec3 c = chains_[owner_[k].first].centre(owner_[k].second);
-            d2 = std::max(d2, (c - centres_[k]).squaredNorm());
+            for (int i = 0; i < ch.nSegments(); ++i, ++k)
+            {
+                d2 = std::max(d2, (ch.centre(i) - centres_[k]).squaredNorm());
+            }
         }
         if (std::isfinite(d2) && maxGap + 2*std::sqrt(d2) + wallMoved_ <= candGap_) return;
     }
@@ -391,9 +391,12 @@ void ChainSystem::findCandidates(double maxGap)
 
 void ChainSystem::searchCandidates(double maxGap)
 {
-    for (size_t k = 0; k < owner_.size(); ++k)
     {
-        centres_[k] = chains_[owner_[k].first].centre(owner_[k].second);
+        size_t k = 0;
+        for (const Chain& ch : chains_)
+        {
+            for (int i = 0; i < ch.nSegments(); ++i) centres_[k++] = ch.centre(i);
+        }
     }
     // periodic images of the segments near a periodic plane
     images_.clear();
@@ -474,10 +477,7 @@ void ChainSystem::searchCandidates(double maxGap)
                 if (code != 0) return;
                 if (!p_.selfContact || std::abs(oi.second - oj.second) <= 1) return;
             }
-            const SegmentProperties& si = chains_[oi.first].segment(oi.second);
-            const SegmentProperties& sj = chains_[oj.first].segment(oj.second);
-            const double reach =
-                0.5*(si.length + sj.length) + si.radius() + sj.radius() + maxGap;
+            const double reach = segReach_[a] + segReach_[b] + maxGap;
             if (((*items)[i] - (*items)[j]).squaredNorm() <= reach*reach)
             {
                 candidates_.push_back({a, b, code});
@@ -531,8 +531,7 @@ void ChainSystem::searchCandidates(double maxGap)
             x,
             [&](uint32_t f) { wallCandidates_.push_back({k, uint32_t(faceWall[f]), code}); }
         );
-        const SegmentProperties& sp = chains_[owner_[k].first].segment(owner_[k].second);
-        const double reach = 0.5*sp.length + sp.radius() + maxGap;
+        const double reach = segReach_[k] + maxGap;
         for (int w : planes_)
         {
             const Wall& W = walls_[w];

@@ -310,6 +310,7 @@ private:
     std::vector<Chain> chains_;
     std::vector<Wall> walls_;
     std::vector<std::pair<int, int>> owner_;    // global segment -> (chain, seg)
+    std::vector<double> segReach_;              // half length + radius
     std::vector<int> chainFirst_;
 
     double t_ = 0;
