@@ -126,9 +126,9 @@ void ChainSystem::replaceChains
         out = newFirst[newOf[c]] + (s - oldFirst[c]);
         return true;
     };
-    auto remap = [&](std::unordered_map<uint64_t, Vec3>& m)
+    auto remap = [&](KeyCache& m)
     {
-        std::unordered_map<uint64_t, Vec3> out;
+        KeyCache out;
         out.reserve(m.size());
         for (const auto& kv : m)
         {
@@ -138,8 +138,9 @@ void ChainSystem::replaceChains
             uint64_t na, nb;
             if (a >= oldN || !mapNumber(a, na) || !mapNumber(b, nb)) continue;
             if (b < oldN && nb <= na) continue;         // the pair changed order
-            out.emplace((na << 36) | (nb << 4) | f, kv.second);
+            out.insert((na << 36) | (nb << 4) | f, kv.second);
         }
+        out.finish();
         m.swap(out);
     };
     remap(specCache_);
@@ -164,15 +165,9 @@ void ChainSystem::clearContactMemory()
 ChainSystem::ContactMemory ChainSystem::contactMemory() const
 {
     ContactMemory m;
-    auto dump = [](const std::unordered_map<uint64_t, Vec3>& c,
-                   std::vector<std::pair<uint64_t, Vec3>>& out)
+    auto dump = [](const KeyCache& c, std::vector<std::pair<uint64_t, Vec3>>& out)
     {
-        out.assign(c.begin(), c.end());
-        std::sort
-        (
-            out.begin(), out.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; }
-        );
+        out.assign(c.begin(), c.end());     // sorted by key
     };
     dump(specCache_, m.speculative);
     dump(impactCache_, m.impact);
@@ -183,9 +178,9 @@ ChainSystem::ContactMemory ChainSystem::contactMemory() const
 
 void ChainSystem::setContactMemory(const ContactMemory& m)
 {
-    specCache_ = {m.speculative.begin(), m.speculative.end()};
-    impactCache_ = {m.impact.begin(), m.impact.end()};
-    history_ = {m.history.begin(), m.history.end()};
+    specCache_ = KeyCache(m.speculative.begin(), m.speculative.end());
+    impactCache_ = KeyCache(m.impact.begin(), m.impact.end());
+    history_ = KeyCache(m.history.begin(), m.history.end());
 }
 
 
@@ -636,7 +631,7 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
         );
         for (int k = 0; k < n; ++k)
         {
-            Contact c;
+            Contact& c = out.emplace_back();
             c.ca = oa.first; c.sa = oa.second;
             c.cb = ob.first; c.sb = ob.second;
             c.feature = gc[k].feature;
@@ -650,7 +645,6 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
             c.pB = c.pA - S;
             c.gap = gc[k].gap;
             c.weight = 1.0/n;
-            out.push_back(c);
         }
     }
     for (const WallCandidate& wc : wallCandidates_)
@@ -676,7 +670,7 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
         );
         for (int k = 0; k < n; ++k)
         {
-            Contact c;
+            Contact& c = out.emplace_back();
             c.ca = oa.first; c.sa = oa.second;
             c.cb = -1; c.sb = int(wc.wall);
             c.feature = gc[k].feature;
@@ -688,7 +682,6 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
             c.pB = gc[k].pB;
             c.gap = gc[k].gap;
             c.weight = 1.0/n;
-            out.push_back(c);
         }
     }
 }
@@ -1054,14 +1047,14 @@ template int ChainSystem::solveT<3>(std::vector<Contact>&, bool);
 
 void ChainSystem::warmStart
 (
-    std::vector<Contact>& cs, const std::unordered_map<uint64_t, Vec3>& cache
+    std::vector<Contact>& cs, const KeyCache& cache
 )
 {
     for (Contact& c : cs)
     {
-        auto it = cache.find(c.key);
-        if (it == cache.end()) continue;
-        Vec3 l = it->second;
+        const Vec3* it = cache.find(c.key);
+        if (!it) continue;
+        Vec3 l = *it;
         l(0) = std::max(l(0), c.lo);
         c.lambda = l;
         applyImpulse(c, l);
@@ -1071,15 +1064,16 @@ void ChainSystem::warmStart
 
 void ChainSystem::store
 (
-    const std::vector<Contact>& cs, std::unordered_map<uint64_t, Vec3>& cache
+    const std::vector<Contact>& cs, KeyCache& cache
 ) const
 {
     cache.clear();
     cache.reserve(cs.size());
     for (const Contact& c : cs)
     {
-        if (c.lambda(0) > 0) cache.emplace(c.key, c.lambda);
+        if (c.lambda(0) > 0) cache.insert(c.key, c.lambda);
     }
+    cache.finish();
 }
 
 
@@ -1097,7 +1091,8 @@ void ChainSystem::softContactForces()
     // list was searched)
     narrowPhaseUnsorted(0.0, contacts_);
 
-    std::unordered_map<uint64_t, Vec3> history;
+    KeyCache& history = historyNew_;
+    history.clear();
     history.reserve(contacts_.size());
     stats_.maxOverlap = 0;
     int n = 0;
@@ -1132,15 +1127,14 @@ void ChainSystem::softContactForces()
         s.rEff = rEff;
         s.dt = stats_.h;
         Vec3 hist = Vec3::Zero();
-        auto it = history_.find(c.key);
-        if (it != history_.end())
+        if (const Vec3* it = history_.find(c.key))
         {
-            hist = it->second - it->second.dot(c.n)*c.n;   // rotate into the tangent plane
+            hist = *it - it->dot(c.n)*c.n;      // rotate into the tangent plane
         }
         double Fn;
         Vec3 Ft;
         model_->force(s, hist, Fn, Ft);
-        history.emplace(c.key, hist);
+        history.insert(c.key, hist);
         stats_.maxOverlap = std::max(stats_.maxOverlap, -c.gap);
 
         // a line contact resolved at n points shares one contact's force
@@ -1154,6 +1148,7 @@ void ChainSystem::softContactForces()
             B.contactTorque()[c.sb] -= (c.pB - B.centre(c.sb)).cross(F);
         }
     }
+    history.finish();
     history_.swap(history);
     stats_.nContacts = n;
 }

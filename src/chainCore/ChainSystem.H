@@ -58,6 +58,7 @@ Description
 #include "BroadPhase.H"
 #include "Chain.H"
 #include "ContactModel.H"
+#include "KeyCache.H"
 #include "Wall.H"
 #include <memory>
 #include <unordered_map>
@@ -296,8 +297,8 @@ private:
     void applyImpulse(const Contact& c, const Vec3& dLambda);
     int solve(std::vector<Contact>& cs, bool friction);
     template<int NR> int solveT(std::vector<Contact>& cs, bool friction);
-    void warmStart(std::vector<Contact>& cs, const std::unordered_map<uint64_t, Vec3>& cache);
-    void store(const std::vector<Contact>& cs, std::unordered_map<uint64_t, Vec3>& cache) const;
+    void warmStart(std::vector<Contact>& cs, const KeyCache& cache);
+    void store(const std::vector<Contact>& cs, KeyCache& cache) const;
     void softContactForces();
     //- The chains of the contacts cs, sorted, each once
     void chainsOf(const std::vector<Contact>& cs, std::vector<int>& out) const;
@@ -353,7 +354,7 @@ private:
     std::vector<size_t> order_;
     std::vector<double> flat_;
     std::vector<double> arena_;
-    std::unordered_map<uint64_t, Vec3> specCache_, impactCache_, history_;
+    KeyCache specCache_, impactCache_, history_, historyNew_;
     //- Impacts caught by speculative contacts in this sub-step: their
     //  approach speed -v_n before the speculative pass stopped them
     std::unordered_map<uint64_t, double> specApproach_;
