@@ -316,9 +316,13 @@ namespace
 {
     // Cholesky factor M = L L^T of a small SPD matrix (column major,
     // n x n; the lower triangle of L is written, the rest is left; the
-    // diagonal holds 1/L_jj, so that the solves only multiply)
-    void choleskyFactor(const double* A, double* L, const int n)
+    // diagonal holds 1/L_jj, so that the solves only multiply). Templated
+    // on the size for the sizes chains have (unrolled), with a run-time
+    // size otherwise.
+    template<int N>
+    inline void choleskyFactorT(const double* A, double* L, const int nRun)
     {
+        const int n = (N > 0) ? N : nRun;
         for (int j = 0; j < n; ++j)
         {
             double d = A[j + n*j];
@@ -338,8 +342,10 @@ namespace
     }
 
     // x <- (L L^T)^-1 x
-    void choleskySolve(const double* L, const int n, double* x)
+    template<int N>
+    inline void choleskySolveT(const double* L, const int nRun, double* x)
     {
+        const int n = (N > 0) ? N : nRun;
         for (int i = 0; i < n; ++i)
         {
             double s = x[i];
@@ -353,6 +359,35 @@ namespace
             x[i] = s*L[i + n*i];
         }
     }
+
+    // the sizes of chains of up to 4 segments (2D: 2 + N, 3D: 3 + 3N;
+    // rooted and rigid chains fewer), run-time size otherwise
+    #define CHAIN_CORE_SIZES(F, ...) \
+        switch (n) \
+        { \
+            case 1: F<1>(__VA_ARGS__); break; \
+            case 2: F<2>(__VA_ARGS__); break; \
+            case 3: F<3>(__VA_ARGS__); break; \
+            case 4: F<4>(__VA_ARGS__); break; \
+            case 5: F<5>(__VA_ARGS__); break; \
+            case 6: F<6>(__VA_ARGS__); break; \
+            case 9: F<9>(__VA_ARGS__); break; \
+            case 12: F<12>(__VA_ARGS__); break; \
+            case 15: F<15>(__VA_ARGS__); break; \
+            default: F<0>(__VA_ARGS__); break; \
+        }
+
+    void choleskyFactor(const double* A, double* L, const int n)
+    {
+        CHAIN_CORE_SIZES(choleskyFactorT, A, L, n)
+    }
+
+    void choleskySolve(const double* L, const int n, double* x)
+    {
+        CHAIN_CORE_SIZES(choleskySolveT, L, n, x)
+    }
+
+    #undef CHAIN_CORE_SIZES
 }
 
 
