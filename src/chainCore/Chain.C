@@ -49,7 +49,6 @@ void Chain::resize()
     nDofs_ = nT_ + nR_*(rigid_ ? 1 : N);
     u_ = VecX::Zero(nDofs_);
     a_ = VecX::Zero(nDofs_);
-    M_ = MatX::Zero(nDofs_, nDofs_);
     L_ = MatX::Zero(nDofs_, nDofs_);
 }
 
@@ -406,7 +405,9 @@ void Chain::updateMass()
     const int N = nSegments();
     const int n = nDofs_;
     const bool free = (root_ == RootCondition::free);
-    double* M = M_.data();
+    // assembled into L_ and factored there in place (the factor of a
+    // column is taken from the column's own entries only)
+    double* M = L_.data();
     std::fill(M, M + n*n, 0.0);
     for (int k = 0; k < nT_; ++k) M[k + n*k] = mass_;
     Vec3 a[maxLevers_];
@@ -489,7 +490,7 @@ void Chain::updateMass()
             }
         }
     }
-    choleskyFactor(M, L_.data(), n);
+    choleskyFactor(M, M, n);
     minvValid_ = false;
 }
 
@@ -629,7 +630,17 @@ void Chain::drift(double h)
 
 double Chain::kineticEnergy() const
 {
-    return 0.5*u_.dot(M_*u_);
+    // 1/2 u^T L L^T u = 1/2 |L^T u|^2 (L's diagonal is stored inverted)
+    const int n = nDofs_;
+    const double* L = L_.data();
+    double E = 0;
+    for (int j = 0; j < n; ++j)
+    {
+        double y = u_(j)/L[j + n*j];
+        for (int i = j + 1; i < n; ++i) y += L[i + n*j]*u_(i);
+        E += y*y;
+    }
+    return 0.5*E;
 }
 
 

@@ -262,8 +262,8 @@ private:
 
     // derived
     std::vector<Vec3> t_, c_;
-    MatX M_;
-    MatX L_;                    // Cholesky factor of M_ (lower triangle)
+    MatX L_;                    // Cholesky factor of M (lower triangle,
+                                // diagonal inverted); M itself is not kept
     mutable MatX Minv_;
     mutable bool minvValid_ = false;
     VecX a_;
