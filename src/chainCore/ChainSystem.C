@@ -897,6 +897,8 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
         double W[NR*NR];
         double lambda[NR];
         double lo, target, vW[NR];
+        // 1/W_nn, and the inverse of the tangential block (2D: 1/W_tt)
+        double invWn, iT[4];
     };
     std::vector<Row> rows(nc);
     const double* arena = arena_.data();
@@ -916,6 +918,18 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
             r.vW[a] = c.vWall(a);
         }
         r.lo = c.lo; r.target = c.target;
+        r.invWn = 1/r.W[0];
+        if (NR == 2)
+        {
+            r.iT[0] = 1/r.W[1 + NR];
+        }
+        else
+        {
+            const double a = r.W[1 + NR], b = r.W[1 + NR*(NR - 1)];
+            const double e = r.W[NR - 1 + NR], f = r.W[NR - 1 + NR*(NR - 1)];
+            const double idet = 1/(a*f - b*e);
+            r.iT[0] = f*idet; r.iT[1] = -b*idet; r.iT[2] = -e*idet; r.iT[3] = a*idet;
+        }
     }
 
     // Islands: chains joined by contacts (walls, infinitely heavy, join
@@ -978,13 +992,13 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
                 for (int k = 0; k < NR; ++k) v[k] -= r.JB[k + NR*j]*r.uB[j];
 
             double d[NR];
-            const double ln = std::max(r.lo, r.lambda[0] - (v[0] - r.target)/r.W[0]);
+            const double ln = std::max(r.lo, r.lambda[0] - (v[0] - r.target)*r.invWn);
             d[0] = ln - r.lambda[0];
             const double cap = mu*ln;
             if (NR == 2)
             {
                 const double vt = v[1] + r.W[1]*d[0];
-                double lt = (cap > 0) ? r.lambda[1] - vt/r.W[1 + NR] : 0.0;
+                double lt = (cap > 0) ? r.lambda[1] - vt*r.iT[0] : 0.0;
                 lt = std::max(-cap, std::min(cap, lt));
                 d[1] = lt - r.lambda[1];
             }
@@ -995,11 +1009,8 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
                 double l1 = 0, l2 = 0;
                 if (cap > 0)
                 {
-                    const double a = r.W[1 + NR], b = r.W[1 + NR*(NR - 1)];
-                    const double e = r.W[NR - 1 + NR], f = r.W[NR - 1 + NR*(NR - 1)];
-                    const double det = a*f - b*e;
-                    l1 = r.lambda[1] - ( f*vt1 - b*vt2)/det;
-                    l2 = r.lambda[NR - 1] - (-e*vt1 + a*vt2)/det;
+                    l1 = r.lambda[1] - (r.iT[0]*vt1 + r.iT[1]*vt2);
+                    l2 = r.lambda[NR - 1] - (r.iT[2]*vt1 + r.iT[3]*vt2);
                     const double ln2 = std::sqrt(l1*l1 + l2*l2);
                     if (ln2 > cap) { l1 *= cap/ln2; l2 *= cap/ln2; }
                 }
