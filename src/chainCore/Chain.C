@@ -4,6 +4,7 @@
 
 #include "Chain.H"
 #include <cmath>
+#include <type_traits>
 
 namespace chainCore
 {
@@ -410,86 +411,93 @@ void Chain::updateMass()
     double* M = L_.data();
     std::fill(M, M + n*n, 0.0);
     for (int k = 0; k < nT_; ++k) M[k + n*k] = mass_;
-    Vec3 a[maxLevers_];
-    for (int i = 0; i < N; ++i)
+    // the dimension (rotation components) fixed at compile time
+    auto assemble = [&](auto rotations)
     {
-        const double m = seg_[i].mass();
-        const int jEnd = free ? N : i + 1;
-        const double It = seg_[i].inertiaTransverse();
-        const int ci = rotCol(i);
-        if (nR_ == 1)
+        constexpr int NR = decltype(rotations)::value;
+        Vec3 a[maxLevers_];
+        for (int i = 0; i < N; ++i)
         {
-            M[ci + n*ci] += It;
-        }
-        else
-        {
-            const double Ia = seg_[i].inertiaAxial();
-            for (int r = 0; r < 3; ++r)
+            const double m = seg_[i].mass();
+            const int jEnd = free ? N : i + 1;
+            const double It = seg_[i].inertiaTransverse();
+            const int ci = rotCol(i);
+            if (NR == 1)
             {
-                for (int s = 0; s < 3; ++s)
+                M[ci + n*ci] += It;
+            }
+            else
+            {
+                const double Ia = seg_[i].inertiaAxial();
+                for (int r = 0; r < 3; ++r)
                 {
-                    M[ci + r + n*(ci + s)] +=
-                        (Ia - It)*t_[i](r)*t_[i](s) + ((r == s) ? It : 0.0);
+                    for (int s = 0; s < 3; ++s)
+                    {
+                        M[ci + r + n*(ci + s)] +=
+                            (Ia - It)*t_[i](r)*t_[i](s) + ((r == s) ? It : 0.0);
+                    }
                 }
             }
-        }
-        for (int j0 = 0; j0 < jEnd; j0 += maxLevers_)
-        {
-            // levers in blocks (any number of segments; one block for
-            // chains of up to maxLevers_ segments)
-            const int j1 = std::min(jEnd, j0 + maxLevers_);
-            for (int j = j0; j < j1; ++j) a[j - j0] = centreLever(i, j);
-            for (int j = j0; j < j1; ++j)
+            for (int j0 = 0; j0 < jEnd; j0 += maxLevers_)
             {
-                const Vec3& aj = a[j - j0];
-                const int cj = rotCol(j);
-                // translation-rotation coupling (vanishes in sum for a free
-                // chain's mass-centre base, kept for its rounding)
-                if (nT_ == 2)
+                // levers in blocks (any number of segments; one block for
+                // chains of up to maxLevers_ segments)
+                const int j1 = std::min(jEnd, j0 + maxLevers_);
+                for (int j = j0; j < j1; ++j) a[j - j0] = centreLever(i, j);
+                for (int j = j0; j < j1; ++j)
                 {
-                    M[0 + n*cj] -= m*aj.y(); M[cj + n*0] -= m*aj.y();
-                    M[1 + n*cj] += m*aj.x(); M[cj + n*1] += m*aj.x();
-                }
-                else if (nT_ == 3)
-                {
-                    const Vec3 ma = m*aj;
-                    // -skew(ma) at (v, w_j) and its transpose at (w_j, v)
-                    const double S[3][3] =
-                        {{0, ma.z(), -ma.y()}, {-ma.z(), 0, ma.x()}, {ma.y(), -ma.x(), 0}};
-                    for (int r = 0; r < 3; ++r)
+                    const Vec3& aj = a[j - j0];
+                    const int cj = rotCol(j);
+                    // translation-rotation coupling (vanishes in sum for a free
+                    // chain's mass-centre base, kept for its rounding)
+                    if (nT_ == 2)
                     {
-                        for (int s = 0; s < 3; ++s)
-                        {
-                            M[r + n*(cj + s)] += S[r][s];
-                            M[cj + s + n*r] += S[r][s];
-                        }
+                        M[0 + n*cj] -= m*aj.y(); M[cj + n*0] -= m*aj.y();
+                        M[1 + n*cj] += m*aj.x(); M[cj + n*1] += m*aj.x();
                     }
-                }
-                for (int k = 0; k < jEnd; ++k)
-                {
-                    const Vec3 ak = (k >= j0 && k < j1) ? a[k - j0] : centreLever(i, k);
-                    const int ck = rotCol(k);
-                    const double d = m*aj.dot(ak);
-                    if (nR_ == 1)
+                    else if (nT_ == 3)
                     {
-                        M[cj + n*ck] += d;
-                    }
-                    else
-                    {
-                        // block (j, k): m [(a_j . a_k) 1 - a_k a_j^T]
+                        const Vec3 ma = m*aj;
+                        // -skew(ma) at (v, w_j) and its transpose at (w_j, v)
+                        const double S[3][3] =
+                            {{0, ma.z(), -ma.y()}, {-ma.z(), 0, ma.x()}, {ma.y(), -ma.x(), 0}};
                         for (int r = 0; r < 3; ++r)
                         {
                             for (int s = 0; s < 3; ++s)
                             {
-                                M[cj + r + n*(ck + s)] +=
-                                    ((r == s) ? d : 0.0) - m*ak(r)*aj(s);
+                                M[r + n*(cj + s)] += S[r][s];
+                                M[cj + s + n*r] += S[r][s];
+                            }
+                        }
+                    }
+                    for (int k = 0; k < jEnd; ++k)
+                    {
+                        const Vec3 ak = (k >= j0 && k < j1) ? a[k - j0] : centreLever(i, k);
+                        const int ck = rotCol(k);
+                        const double d = m*aj.dot(ak);
+                        if (NR == 1)
+                        {
+                            M[cj + n*ck] += d;
+                        }
+                        else
+                        {
+                            // block (j, k): m [(a_j . a_k) 1 - a_k a_j^T]
+                            for (int r = 0; r < 3; ++r)
+                            {
+                                for (int s = 0; s < 3; ++s)
+                                {
+                                    M[cj + r + n*(ck + s)] +=
+                                        ((r == s) ? d : 0.0) - m*ak(r)*aj(s);
+                                }
                             }
                         }
                     }
                 }
             }
         }
-    }
+    };
+    if (nR_ == 1) assemble(std::integral_constant<int, 1>());
+    else assemble(std::integral_constant<int, 3>());
     choleskyFactor(M, M, n);
     minvValid_ = false;
 }
@@ -563,50 +571,58 @@ void Chain::recomputeAcceleration(const Vec3& g)
     w.resize(N);
     for (int j = 0; j < N; ++j) w[j] = omegaOf(j);
     double* Q = a_.data();
-    for (int i = 0; i < N; ++i)
+    auto sum = [&](auto rotations)
     {
-        const double m = seg_[i].mass();
-        const int jEnd = free ? N : i + 1;
-        // centripetal part of the centre's acceleration: the levers rotate
-        // with their own segment
-        Vec3 ab = Vec3::Zero();
-        for (int j = 0; j < jEnd; ++j)
+        constexpr int NR = decltype(rotations)::value;
+        for (int i = 0; i < N; ++i)
         {
-            ab += w[j].cross(w[j].cross(centreLever(i, j)));
-        }
-        Vec3 F = Fext_[i] + Fcon_[i] + m*(g - ab);
-        if (dim_ == Dimension::two) F.z() = 0;
-
-        // Gc_i^T F: the force itself on the translation and a_ij x F on
-        // rotation j
-        for (int k = 0; k < nT_; ++k) Q[k] += F(k);
-        for (int j = 0; j < jEnd; ++j)
-        {
-            const Vec3 a = centreLever(i, j);
-            const int cj = rotCol(j);
-            if (nR_ == 1)
+            const double m = seg_[i].mass();
+            const int jEnd = free ? N : i + 1;
+            // centripetal part of the centre's acceleration: the levers rotate
+            // with their own segment
+            Vec3 ab = Vec3::Zero();
+            for (int j = 0; j < jEnd; ++j)
             {
-                Q[cj] += a.x()*F.y() - a.y()*F.x();
+                // in the plane w x (w x a) = -w_z^2 a
+                if (NR == 1) ab -= (w[j].z()*w[j].z())*centreLever(i, j);
+                else ab += w[j].cross(w[j].cross(centreLever(i, j)));
+            }
+            Vec3 F = Fext_[i] + Fcon_[i] + m*(g - ab);
+            if (dim_ == Dimension::two) F.z() = 0;
+
+            // Gc_i^T F: the force itself on the translation and a_ij x F on
+            // rotation j
+            for (int k = 0; k < nT_; ++k) Q[k] += F(k);
+            for (int j = 0; j < jEnd; ++j)
+            {
+                const Vec3 a = centreLever(i, j);
+                const int cj = rotCol(j);
+                if (NR == 1)
+                {
+                    Q[cj] += a.x()*F.y() - a.y()*F.x();
+                }
+                else
+                {
+                    const Vec3 aF = a.cross(F);
+                    Q[cj] += aF.x(); Q[cj + 1] += aF.y(); Q[cj + 2] += aF.z();
+                }
+            }
+
+            if (NR == 1)
+            {
+                Q[rotCol(i)] += T[i].z();
             }
             else
             {
-                const Vec3 aF = a.cross(F);
-                Q[cj] += aF.x(); Q[cj + 1] += aF.y(); Q[cj + 2] += aF.z();
+                const double It = seg_[i].inertiaTransverse();
+                const double Ia = seg_[i].inertiaAxial();
+                const Vec3 Iw = It*w[i] + (Ia - It)*t_[i].dot(w[i])*t_[i];
+                a_.segment<3>(rotCol(i)) += T[i] - w[i].cross(Iw);
             }
         }
-
-        if (nR_ == 1)
-        {
-            Q[rotCol(i)] += T[i].z();
-        }
-        else
-        {
-            const double It = seg_[i].inertiaTransverse();
-            const double Ia = seg_[i].inertiaAxial();
-            const Vec3 Iw = It*w[i] + (Ia - It)*t_[i].dot(w[i])*t_[i];
-            a_.segment<3>(rotCol(i)) += T[i] - w[i].cross(Iw);
-        }
-    }
+    };
+    if (nR_ == 1) sum(std::integral_constant<int, 1>());
+    else sum(std::integral_constant<int, 3>());
     solveMass(a_.data());
 }
 
