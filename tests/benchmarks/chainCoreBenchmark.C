@@ -168,7 +168,7 @@ int main(int argc, char** argv)
     // varies by up to 50 % from second to second (other guests), which
     // only ever slows a stretch down. Every stretch's time is printed.
     const long repeats = (argc > 7) ? std::max(1L, std::atol(argv[7])) : 3;
-    long iterations = 0, contacts = 0;
+    long iterations = 0, contacts = 0, impacts = 0;
     std::vector<double> stretch;
     for (long r = 0; r < repeats; ++r)
     {
@@ -178,6 +178,7 @@ int main(int argc, char** argv)
             sys->step(h);
             iterations += sys->statistics().iterations;
             contacts += sys->statistics().nContacts;
+            impacts += sys->statistics().nImpacts;
         }
         stretch.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
@@ -194,11 +195,11 @@ int main(int argc, char** argv)
     (
         "{\"case\": \"%s\", \"model\": \"%s\", \"h\": %.3e, \"dim\": %d, \"chains\": %ld, \"segments\": %d, \"steps\": %ld, "
         "\"seconds\": %.4f, \"segmentStepsPerSecond\": %.4e, \"nsPerSegmentStep\": %.2f, "
-        "\"meanContacts\": %.1f, \"meanIterations\": %.2f, \"kineticEnergy\": %s, "
+        "\"meanContacts\": %.1f, \"meanIterations\": %.2f, \"meanImpacts\": %.2f, \"kineticEnergy\": %s, "
         "\"maxOverlap\": %.3e, \"peakMemoryKB\": %ld, \"stretchSeconds\": [%s]}\n",
         kind.c_str(), model.c_str(), h, int(dim), long(sys->chains().size()), sys->nSegments(), nSteps,
         wall, segSteps/wall, 1e9*wall/segSteps, double(contacts)/(nSteps*repeats),
-        double(iterations)/(nSteps*repeats), finiteOrNull(sys->kineticEnergy()).c_str(),
+        double(iterations)/(nSteps*repeats), double(impacts)/(nSteps*repeats), finiteOrNull(sys->kineticEnergy()).c_str(),
         sys->statistics().maxOverlap, peakMemoryKB(), stretches.c_str()
     );
     delete sys;

@@ -76,13 +76,16 @@ md = ['# chainFoam benchmarks', '',
       'Segment-steps per second of the chain core alone (3-segment fibres, 5 mm x 0.34 mm). Impulse contacts at',
       'h = 1e-4 s; Hertz-Mindlin (E = 5 MPa, as the LIGGGHTS and Yade inputs) at its stable step. Dense: a brick',
       'stack of straight chains settled under gravity; dilute: chains in flight at ~1 % volume fraction.',
+      'Each case times its steps three times in a row and the fastest stretch counts (this virtual machine\'s',
+      'speed varies by up to 50 % from second to second); every stretch is in report.json. Impacts: contacts',
+      'restituted per step (a pile at rest has none).',
       f"Targets: dense >= {targets['coreDense']:.0e}, dilute >= {targets['coreDilute']:.0e}, cost per segment-step flat within 15 % from 1,000 to 100,000 chains.", '',
-      '| case | model | dim | chains | segments | h [s] | segment-steps/s | ns/segment-step | contacts | PGS sweeps/step | peak memory [MB] |',
-      '|---|---|---|---|---|---|---|---|---|---|---|']
+      '| case | model | dim | chains | segments | h [s] | segment-steps/s | ns/segment-step | contacts | PGS sweeps/step | impacts/step | peak memory [MB] |',
+      '|---|---|---|---|---|---|---|---|---|---|---|---|']
 for x in core:
     md.append(f"| {x['case']} | {x.get('model', 'impulse')} | {x['dim']}D | {x['chains']} | {x['segments']} | {x.get('h', 1e-4):.2g} | "
               f"{x['segmentStepsPerSecond']:.3g} | {x['nsPerSegmentStep']:.0f} | {x['meanContacts']:.0f} | "
-              f"{x['meanIterations']:.0f} | {x.get('peakMemoryKB', 0)/1024:.0f} |")
+              f"{x['meanIterations']:.0f} | {g(x.get('meanImpacts'), '%.1f')} | {x.get('peakMemoryKB', 0)/1024:.0f} |")
 md += ['', 'Growth of the cost per segment-step with size (2D):', '']
 for k, v in rep['scaling'].items():
     if v:
