@@ -356,21 +356,50 @@ double ChainSystem::detectionGap(double h, double vMax) const
 
 // * * * * * * * * * * * * * * * * Detection  * * * * * * * * * * * * * * * //
 
-void ChainSystem::findCandidates(double maxGap)
+double ChainSystem::centreDisplacement2() const
+{
+    double d2 = 0;
+    size_t k = 0;
+    for (const Chain& ch : chains_)
+    {
+        for (int i = 0; i < ch.nSegments(); ++i, ++k)
+        {
+            d2 = std::max(d2, (ch.centre(i) - centres_[k]).squaredNorm());
+        }
+    }
+    return d2;
+}
+
+
+double ChainSystem::scanChains(double& d2) const
+{
+    // fastestChain's speed (finite chains) and centreDisplacement2() in one
+    // pass over the chains' memory
+    double v = 0;
+    d2 = 0;
+    size_t k = 0;
+    for (const Chain& ch : chains_)
+    {
+        const double vi = ch.maxPointSpeed();
+        if (std::isfinite(vi) && vi > v) v = vi;
+        if (!candValid_) continue;
+        for (int i = 0; i < ch.nSegments(); ++i, ++k)
+        {
+            d2 = std::max(d2, (ch.centre(i) - centres_[k]).squaredNorm());
+        }
+    }
+    return v;
+}
+
+
+void ChainSystem::findCandidates(double maxGap, double d2)
 {
     // a pair within maxGap now was within maxGap + 2 d + the walls' travel
     // at the search, d the largest displacement of a segment centre since
+    // (d2 = d^2 when the caller has it, else negative)
     if (candValid_)
     {
-        double d2 = 0;
-        size_t k = 0;
-        for (const Chain& ch : chains_)
-        {
-            for (int i = 0; i < ch.nSegments(); ++i, ++k)
-            {
-                d2 = std::max(d2, (ch.centre(i) - centres_[k]).squaredNorm());
-            }
-        }
+        if (d2 < 0) d2 = centreDisplacement2();
         if (std::isfinite(d2) && maxGap + 2*std::sqrt(d2) + wallMoved_ <= candGap_) return;
     }
     // the search takes the grid's whole margin (cells of maxExtent_ plus
@@ -581,18 +610,26 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
     // capsules within maxGap have overlapping boxes, so a pair whose boxes
     // do not overlap is skipped before the exact closest points (most of
     // the broad phase's neighbours in a loose lattice or a bed)
-    auto& lo = boxLo_;
-    auto& hi = boxHi_;
-    lo.resize(owner_.size());
-    hi.resize(owner_.size());
-    for (size_t k = 0; k < owner_.size(); ++k)
+    // (all boxes first when segments have a candidate each or more, as
+    // in a bed; else each candidate's two, as in a dilute cloud)
+    auto box = [&](size_t k, Vec3& l, Vec3& u)
     {
         const Chain& C = chains_[owner_[k].first];
         const int i = owner_[k].second;
         const Vec3 a = C.segmentStart(i), b = C.segmentEnd(i);
         const Vec3 grow = Vec3::Constant(C.segment(i).radius() + 0.5*maxGap);
-        lo[k] = a.cwiseMin(b) - grow;
-        hi[k] = a.cwiseMax(b) + grow;
+        l = a.cwiseMin(b) - grow;
+        u = a.cwiseMax(b) + grow;
+    };
+    auto& lo = boxLo_;
+    auto& hi = boxHi_;
+    const bool allBoxes =
+        candidates_.size() + wallCandidates_.size() >= owner_.size();
+    if (allBoxes)
+    {
+        lo.resize(owner_.size());
+        hi.resize(owner_.size());
+        for (size_t k = 0; k < owner_.size(); ++k) box(k, lo[k], hi[k]);
     }
     // face boxes: kept from the broad phase, moving faces' taken now
     for (size_t k = 0; k < walls_.size() && k < faceLo_.size(); ++k)
@@ -616,7 +653,17 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
     for (const Candidate& cd : candidates_)
     {
         const Vec3 S = shiftOf(cd.shift);
-        if (apart(lo[cd.a], hi[cd.a], lo[cd.b] + S, hi[cd.b] + S)) continue;
+        if (allBoxes)
+        {
+            if (apart(lo[cd.a], hi[cd.a], lo[cd.b] + S, hi[cd.b] + S)) continue;
+        }
+        else
+        {
+            Vec3 la, ha, lb, hb;
+            box(cd.a, la, ha);
+            box(cd.b, lb, hb);
+            if (apart(la, ha, lb + S, hb + S)) continue;
+        }
         const auto& oa = owner_[cd.a];
         const auto& ob = owner_[cd.b];
         const Chain& A = chains_[oa.first];
@@ -655,7 +702,10 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
         {
             // the face's box against the capsule's, grown by the whole gap
             const Vec3 g = Vec3::Constant(0.5*maxGap);
-            if (apart(lo[wc.seg] + S - g, hi[wc.seg] + S + g, faceLo_[wc.wall], faceHi_[wc.wall]))
+            Vec3 la, ha;
+            if (allBoxes) { la = lo[wc.seg]; ha = hi[wc.seg]; }
+            else box(wc.seg, la, ha);
+            if (apart(la + S - g, ha + S + g, faceLo_[wc.wall], faceHi_[wc.wall]))
             {
                 continue;
             }
@@ -1208,9 +1258,11 @@ double ChainSystem::substep(double hMax)
 
     if (impulsive && !chains_.empty())
     {
-        vMaxStep_ = std::max(maxPointSpeed(), vDetect_);
+        double d2;
+        const double vChains = scanChains(d2);
+        vMaxStep_ = std::max(std::max(vChains, maxWallSpeed()), vDetect_);
         const double gapMax = detectionGap(h, vMaxStep_);
-        findCandidates(gapMax);
+        findCandidates(gapMax, d2);
         narrowPhase(gapMax, contacts_);
         buildRows(contacts_);
 
@@ -1426,10 +1478,21 @@ double ChainSystem::substep(double hMax)
         // behind it) leaves at e times its approach speed instead: a
         // separation target of the re-solve, which adds no more impulse
         // than that takes (Newton's law, the same for a two-body impact)
+        // A contact deeper than a radius is no impact but an overlap left
+        // from before (chains crossed in the plane, say), which the split
+        // impulse removes: restituting it, or holding its impulse as a
+        // lower bound, would let two opposed contacts of one crossed pair
+        // pump each other up (a drum blew up so at 8e4 m/s)
         const double e = p_.contact.restitution;
+        const double deepOverlap = 0.5*minDiameter_;
         int nImp = 0;
         for (Contact& c : contacts_)
         {
+            if (c.gap < -deepOverlap)
+            {
+                c.lo = 0;
+                continue;
+            }
             if (e > 0 && !specApproach_.empty())
             {
                 const auto it = specApproach_.find(c.key);

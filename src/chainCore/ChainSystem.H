@@ -288,7 +288,12 @@ private:
     //  when the segments or walls have moved too far since the last search
     //  (a Verlet list: the search takes the whole margin of the grid; the
     //  segment centres of the search are kept and compared)
-    void findCandidates(double maxGap);
+    void findCandidates(double maxGap, double d2 = -1);
+    //- Largest squared displacement of a segment centre since the search
+    double centreDisplacement2() const;
+    //- The fastest finite chain's speed and (candidates valid) the largest
+    //  squared centre displacement, in one pass
+    double scanChains(double& d2) const;
     void searchCandidates(double maxGap);
     void narrowPhase(double maxGap, std::vector<Contact>& out) const;
     void narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) const;
