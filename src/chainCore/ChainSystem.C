@@ -1484,7 +1484,7 @@ double ChainSystem::substep(double hMax)
         // lower bound, would let two opposed contacts of one crossed pair
         // pump each other up (a drum blew up so at 8e4 m/s)
         const double e = p_.contact.restitution;
-        const double deepOverlap = 0.5*minDiameter_;
+        const double deepOverlap = 0.9*minDiameter_;
         int nImp = 0;
         for (Contact& c : contacts_)
         {
