@@ -126,9 +126,9 @@ void ChainSystem::replaceChains
         out = newFirst[newOf[c]] + (s - oldFirst[c]);
         return true;
     };
-    auto remap = [&](KeyCache& m)
+    auto remap = [&](std::unordered_map<uint64_t, Vec3>& m)
     {
-        KeyCache out;
+        std::unordered_map<uint64_t, Vec3> out;
         out.reserve(m.size());
         for (const auto& kv : m)
         {
@@ -138,9 +138,8 @@ void ChainSystem::replaceChains
             uint64_t na, nb;
             if (a >= oldN || !mapNumber(a, na) || !mapNumber(b, nb)) continue;
             if (b < oldN && nb <= na) continue;         // the pair changed order
-            out.insert((na << 36) | (nb << 4) | f, kv.second);
+            out.emplace((na << 36) | (nb << 4) | f, kv.second);
         }
-        out.finish();
         m.swap(out);
     };
     remap(specCache_);
@@ -165,9 +164,15 @@ void ChainSystem::clearContactMemory()
 ChainSystem::ContactMemory ChainSystem::contactMemory() const
 {
     ContactMemory m;
-    auto dump = [](const KeyCache& c, std::vector<std::pair<uint64_t, Vec3>>& out)
+    auto dump = [](const std::unordered_map<uint64_t, Vec3>& c,
+                   std::vector<std::pair<uint64_t, Vec3>>& out)
     {
-        out.assign(c.begin(), c.end());     // sorted by key
+        out.assign(c.begin(), c.end());
+        std::sort
+        (
+            out.begin(), out.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; }
+        );
     };
     dump(specCache_, m.speculative);
     dump(impactCache_, m.impact);
@@ -178,9 +183,9 @@ ChainSystem::ContactMemory ChainSystem::contactMemory() const
 
 void ChainSystem::setContactMemory(const ContactMemory& m)
 {
-    specCache_ = KeyCache(m.speculative.begin(), m.speculative.end());
-    impactCache_ = KeyCache(m.impact.begin(), m.impact.end());
-    history_ = KeyCache(m.history.begin(), m.history.end());
+    specCache_ = {m.speculative.begin(), m.speculative.end()};
+    impactCache_ = {m.impact.begin(), m.impact.end()};
+    history_ = {m.history.begin(), m.history.end()};
 }
 
 
@@ -201,7 +206,6 @@ int ChainSystem::addWall(const Wall& w)
 void ChainSystem::indexSegments()
 {
     owner_.clear();
-    segReach_.clear();
     chainFirst_.clear();
     maxExtent_ = 0;
     minDiameter_ = std::numeric_limits<double>::max();
@@ -214,7 +218,6 @@ void ChainSystem::indexSegments()
         {
             owner_.emplace_back(int(c), s);
             const SegmentProperties& sp = chains_[c].segment(s);
-            segReach_.push_back(0.5*sp.length + sp.radius());
             maxExtent_ = std::max(maxExtent_, sp.length + sp.diameter);
             minDiameter_ = std::min(minDiameter_, sp.diameter);
             maxDiameter_ = std::max(maxDiameter_, sp.diameter);
@@ -242,20 +245,25 @@ double ChainSystem::fastestChain(int& chain, bool& finite) const
     finite = true;
     for (size_t k = 0; k < chains_.size(); ++k)
     {
-        const double vi = chains_[k].maxPointSpeed();
-        if (!std::isfinite(vi))
+        const Chain& c = chains_[k];
+        for (int i = 0; i < c.nSegments(); ++i)
         {
-            if (finite) chain = int(k);
-            finite = false;
-        }
-        else if (finite && (vi > v || chain < 0))
-        {
-            v = vi;
-            chain = int(k);
-        }
-        else if (vi > v)
-        {
-            v = vi;
+            const double vi =
+                c.velocity(i).norm() + c.omega(i).norm()*0.5*c.segment(i).length;
+            if (!std::isfinite(vi))
+            {
+                if (finite) chain = int(k);
+                finite = false;
+            }
+            else if (finite && (vi > v || chain < 0))
+            {
+                v = vi;
+                chain = int(k);
+            }
+            else if (vi > v)
+            {
+                v = vi;
+            }
         }
     }
     return v;
@@ -356,50 +364,18 @@ double ChainSystem::detectionGap(double h, double vMax) const
 
 // * * * * * * * * * * * * * * * * Detection  * * * * * * * * * * * * * * * //
 
-double ChainSystem::centreDisplacement2() const
-{
-    double d2 = 0;
-    size_t k = 0;
-    for (const Chain& ch : chains_)
-    {
-        for (int i = 0; i < ch.nSegments(); ++i, ++k)
-        {
-            d2 = std::max(d2, (ch.centre(i) - centres_[k]).squaredNorm());
-        }
-    }
-    return d2;
-}
-
-
-double ChainSystem::scanChains(double& d2) const
-{
-    // fastestChain's speed (finite chains) and centreDisplacement2() in one
-    // pass over the chains' memory
-    double v = 0;
-    d2 = 0;
-    size_t k = 0;
-    for (const Chain& ch : chains_)
-    {
-        const double vi = ch.maxPointSpeed();
-        if (std::isfinite(vi) && vi > v) v = vi;
-        if (!candValid_) continue;
-        for (int i = 0; i < ch.nSegments(); ++i, ++k)
-        {
-            d2 = std::max(d2, (ch.centre(i) - centres_[k]).squaredNorm());
-        }
-    }
-    return v;
-}
-
-
-void ChainSystem::findCandidates(double maxGap, double d2)
+void ChainSystem::findCandidates(double maxGap)
 {
     // a pair within maxGap now was within maxGap + 2 d + the walls' travel
     // at the search, d the largest displacement of a segment centre since
-    // (d2 = d^2 when the caller has it, else negative)
     if (candValid_)
     {
-        if (d2 < 0) d2 = centreDisplacement2();
+        double d2 = 0;
+        for (size_t k = 0; k < owner_.size(); ++k)
+        {
+            const Vec3 c = chains_[owner_[k].first].centre(owner_[k].second);
+            d2 = std::max(d2, (c - centres_[k]).squaredNorm());
+        }
         if (std::isfinite(d2) && maxGap + 2*std::sqrt(d2) + wallMoved_ <= candGap_) return;
     }
     // the search takes the grid's whole margin (cells of maxExtent_ plus
@@ -415,12 +391,9 @@ void ChainSystem::findCandidates(double maxGap, double d2)
 
 void ChainSystem::searchCandidates(double maxGap)
 {
+    for (size_t k = 0; k < owner_.size(); ++k)
     {
-        size_t k = 0;
-        for (const Chain& ch : chains_)
-        {
-            for (int i = 0; i < ch.nSegments(); ++i) centres_[k++] = ch.centre(i);
-        }
+        centres_[k] = chains_[owner_[k].first].centre(owner_[k].second);
     }
     // periodic images of the segments near a periodic plane
     images_.clear();
@@ -501,7 +474,10 @@ void ChainSystem::searchCandidates(double maxGap)
                 if (code != 0) return;
                 if (!p_.selfContact || std::abs(oi.second - oj.second) <= 1) return;
             }
-            const double reach = segReach_[a] + segReach_[b] + maxGap;
+            const SegmentProperties& si = chains_[oi.first].segment(oi.second);
+            const SegmentProperties& sj = chains_[oj.first].segment(oj.second);
+            const double reach =
+                0.5*(si.length + sj.length) + si.radius() + sj.radius() + maxGap;
             if (((*items)[i] - (*items)[j]).squaredNorm() <= reach*reach)
             {
                 candidates_.push_back({a, b, code});
@@ -555,7 +531,8 @@ void ChainSystem::searchCandidates(double maxGap)
             x,
             [&](uint32_t f) { wallCandidates_.push_back({k, uint32_t(faceWall[f]), code}); }
         );
-        const double reach = segReach_[k] + maxGap;
+        const SegmentProperties& sp = chains_[owner_[k].first].segment(owner_[k].second);
+        const double reach = 0.5*sp.length + sp.radius() + maxGap;
         for (int w : planes_)
         {
             const Wall& W = walls_[w];
@@ -610,26 +587,18 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
     // capsules within maxGap have overlapping boxes, so a pair whose boxes
     // do not overlap is skipped before the exact closest points (most of
     // the broad phase's neighbours in a loose lattice or a bed)
-    // (all boxes first when segments have a candidate each or more, as
-    // in a bed; else each candidate's two, as in a dilute cloud)
-    auto box = [&](size_t k, Vec3& l, Vec3& u)
+    auto& lo = boxLo_;
+    auto& hi = boxHi_;
+    lo.resize(owner_.size());
+    hi.resize(owner_.size());
+    for (size_t k = 0; k < owner_.size(); ++k)
     {
         const Chain& C = chains_[owner_[k].first];
         const int i = owner_[k].second;
         const Vec3 a = C.segmentStart(i), b = C.segmentEnd(i);
         const Vec3 grow = Vec3::Constant(C.segment(i).radius() + 0.5*maxGap);
-        l = a.cwiseMin(b) - grow;
-        u = a.cwiseMax(b) + grow;
-    };
-    auto& lo = boxLo_;
-    auto& hi = boxHi_;
-    const bool allBoxes =
-        candidates_.size() + wallCandidates_.size() >= owner_.size();
-    if (allBoxes)
-    {
-        lo.resize(owner_.size());
-        hi.resize(owner_.size());
-        for (size_t k = 0; k < owner_.size(); ++k) box(k, lo[k], hi[k]);
+        lo[k] = a.cwiseMin(b) - grow;
+        hi[k] = a.cwiseMax(b) + grow;
     }
     // face boxes: kept from the broad phase, moving faces' taken now
     for (size_t k = 0; k < walls_.size() && k < faceLo_.size(); ++k)
@@ -653,17 +622,7 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
     for (const Candidate& cd : candidates_)
     {
         const Vec3 S = shiftOf(cd.shift);
-        if (allBoxes)
-        {
-            if (apart(lo[cd.a], hi[cd.a], lo[cd.b] + S, hi[cd.b] + S)) continue;
-        }
-        else
-        {
-            Vec3 la, ha, lb, hb;
-            box(cd.a, la, ha);
-            box(cd.b, lb, hb);
-            if (apart(la, ha, lb + S, hb + S)) continue;
-        }
+        if (apart(lo[cd.a], hi[cd.a], lo[cd.b] + S, hi[cd.b] + S)) continue;
         const auto& oa = owner_[cd.a];
         const auto& ob = owner_[cd.b];
         const Chain& A = chains_[oa.first];
@@ -678,7 +637,7 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
         );
         for (int k = 0; k < n; ++k)
         {
-            Contact& c = out.emplace_back();
+            Contact c;
             c.ca = oa.first; c.sa = oa.second;
             c.cb = ob.first; c.sb = ob.second;
             c.feature = gc[k].feature;
@@ -692,6 +651,7 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
             c.pB = c.pA - S;
             c.gap = gc[k].gap;
             c.weight = 1.0/n;
+            out.push_back(c);
         }
     }
     for (const WallCandidate& wc : wallCandidates_)
@@ -702,10 +662,7 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
         {
             // the face's box against the capsule's, grown by the whole gap
             const Vec3 g = Vec3::Constant(0.5*maxGap);
-            Vec3 la, ha;
-            if (allBoxes) { la = lo[wc.seg]; ha = hi[wc.seg]; }
-            else box(wc.seg, la, ha);
-            if (apart(la + S - g, ha + S + g, faceLo_[wc.wall], faceHi_[wc.wall]))
+            if (apart(lo[wc.seg] + S - g, hi[wc.seg] + S + g, faceLo_[wc.wall], faceHi_[wc.wall]))
             {
                 continue;
             }
@@ -720,7 +677,7 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
         );
         for (int k = 0; k < n; ++k)
         {
-            Contact& c = out.emplace_back();
+            Contact c;
             c.ca = oa.first; c.sa = oa.second;
             c.cb = -1; c.sb = int(wc.wall);
             c.feature = gc[k].feature;
@@ -732,6 +689,7 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
             c.pB = gc[k].pB;
             c.gap = gc[k].gap;
             c.weight = 1.0/n;
+            out.push_back(c);
         }
     }
 }
@@ -947,8 +905,6 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
         double W[NR*NR];
         double lambda[NR];
         double lo, target, vW[NR];
-        // 1/W_nn, and the inverse of the tangential block (2D: 1/W_tt)
-        double invWn, iT[4];
     };
     std::vector<Row> rows(nc);
     const double* arena = arena_.data();
@@ -968,18 +924,6 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
             r.vW[a] = c.vWall(a);
         }
         r.lo = c.lo; r.target = c.target;
-        r.invWn = 1/r.W[0];
-        if (NR == 2)
-        {
-            r.iT[0] = 1/r.W[1 + NR];
-        }
-        else
-        {
-            const double a = r.W[1 + NR], b = r.W[1 + NR*(NR - 1)];
-            const double e = r.W[NR - 1 + NR], f = r.W[NR - 1 + NR*(NR - 1)];
-            const double idet = 1/(a*f - b*e);
-            r.iT[0] = f*idet; r.iT[1] = -b*idet; r.iT[2] = -e*idet; r.iT[3] = a*idet;
-        }
     }
 
     // Islands: chains joined by contacts (walls, infinitely heavy, join
@@ -1042,13 +986,13 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
                 for (int k = 0; k < NR; ++k) v[k] -= r.JB[k + NR*j]*r.uB[j];
 
             double d[NR];
-            const double ln = std::max(r.lo, r.lambda[0] - (v[0] - r.target)*r.invWn);
+            const double ln = std::max(r.lo, r.lambda[0] - (v[0] - r.target)/r.W[0]);
             d[0] = ln - r.lambda[0];
             const double cap = mu*ln;
             if (NR == 2)
             {
                 const double vt = v[1] + r.W[1]*d[0];
-                double lt = (cap > 0) ? r.lambda[1] - vt*r.iT[0] : 0.0;
+                double lt = (cap > 0) ? r.lambda[1] - vt/r.W[1 + NR] : 0.0;
                 lt = std::max(-cap, std::min(cap, lt));
                 d[1] = lt - r.lambda[1];
             }
@@ -1059,8 +1003,11 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
                 double l1 = 0, l2 = 0;
                 if (cap > 0)
                 {
-                    l1 = r.lambda[1] - (r.iT[0]*vt1 + r.iT[1]*vt2);
-                    l2 = r.lambda[NR - 1] - (r.iT[2]*vt1 + r.iT[3]*vt2);
+                    const double a = r.W[1 + NR], b = r.W[1 + NR*(NR - 1)];
+                    const double e = r.W[NR - 1 + NR], f = r.W[NR - 1 + NR*(NR - 1)];
+                    const double det = a*f - b*e;
+                    l1 = r.lambda[1] - ( f*vt1 - b*vt2)/det;
+                    l2 = r.lambda[NR - 1] - (-e*vt1 + a*vt2)/det;
                     const double ln2 = std::sqrt(l1*l1 + l2*l2);
                     if (ln2 > cap) { l1 *= cap/ln2; l2 *= cap/ln2; }
                 }
@@ -1108,14 +1055,14 @@ template int ChainSystem::solveT<3>(std::vector<Contact>&, bool);
 
 void ChainSystem::warmStart
 (
-    std::vector<Contact>& cs, const KeyCache& cache
+    std::vector<Contact>& cs, const std::unordered_map<uint64_t, Vec3>& cache
 )
 {
     for (Contact& c : cs)
     {
-        const Vec3* it = cache.find(c.key);
-        if (!it) continue;
-        Vec3 l = *it;
+        auto it = cache.find(c.key);
+        if (it == cache.end()) continue;
+        Vec3 l = it->second;
         l(0) = std::max(l(0), c.lo);
         c.lambda = l;
         applyImpulse(c, l);
@@ -1125,16 +1072,15 @@ void ChainSystem::warmStart
 
 void ChainSystem::store
 (
-    const std::vector<Contact>& cs, KeyCache& cache
+    const std::vector<Contact>& cs, std::unordered_map<uint64_t, Vec3>& cache
 ) const
 {
     cache.clear();
     cache.reserve(cs.size());
     for (const Contact& c : cs)
     {
-        if (c.lambda(0) > 0) cache.insert(c.key, c.lambda);
+        if (c.lambda(0) > 0) cache.emplace(c.key, c.lambda);
     }
-    cache.finish();
 }
 
 
@@ -1152,8 +1098,7 @@ void ChainSystem::softContactForces()
     // list was searched)
     narrowPhaseUnsorted(0.0, contacts_);
 
-    KeyCache& history = historyNew_;
-    history.clear();
+    std::unordered_map<uint64_t, Vec3> history;
     history.reserve(contacts_.size());
     stats_.maxOverlap = 0;
     int n = 0;
@@ -1188,14 +1133,15 @@ void ChainSystem::softContactForces()
         s.rEff = rEff;
         s.dt = stats_.h;
         Vec3 hist = Vec3::Zero();
-        if (const Vec3* it = history_.find(c.key))
+        auto it = history_.find(c.key);
+        if (it != history_.end())
         {
-            hist = *it - it->dot(c.n)*c.n;      // rotate into the tangent plane
+            hist = it->second - it->second.dot(c.n)*c.n;   // rotate into the tangent plane
         }
         double Fn;
         Vec3 Ft;
         model_->force(s, hist, Fn, Ft);
-        history.insert(c.key, hist);
+        history.emplace(c.key, hist);
         stats_.maxOverlap = std::max(stats_.maxOverlap, -c.gap);
 
         // a line contact resolved at n points shares one contact's force
@@ -1209,7 +1155,6 @@ void ChainSystem::softContactForces()
             B.contactTorque()[c.sb] -= (c.pB - B.centre(c.sb)).cross(F);
         }
     }
-    history.finish();
     history_.swap(history);
     stats_.nContacts = n;
 }
@@ -1258,11 +1203,9 @@ double ChainSystem::substep(double hMax)
 
     if (impulsive && !chains_.empty())
     {
-        double d2;
-        const double vChains = scanChains(d2);
-        vMaxStep_ = std::max(std::max(vChains, maxWallSpeed()), vDetect_);
+        vMaxStep_ = std::max(maxPointSpeed(), vDetect_);
         const double gapMax = detectionGap(h, vMaxStep_);
-        findCandidates(gapMax, d2);
+        findCandidates(gapMax);
         narrowPhase(gapMax, contacts_);
         buildRows(contacts_);
 
@@ -1400,6 +1343,12 @@ double ChainSystem::substep(double hMax)
         }
     }
 
+    // drift
+    for (Chain& c : chains_) c.drift(h);
+    if (pseudo)
+    {
+        for (const int k : pseudoChains_) chains_[k].speedsRef() -= uSave_[k];
+    }
     wallMoved_ += h*maxWallSpeed();     // the candidates' budget (0: no wall moves)
     for (Wall& w : walls_)
     {
@@ -1410,42 +1359,21 @@ double ChainSystem::substep(double hMax)
     t_ += h;
     stats_.h = h;
 
-    // drift, then the kick, implicit in the velocity-dependent terms
-    // (centripetal, gyroscopic, joint damping) by one fixed-point
-    // iteration, which keeps the local error O(h^3); contact forces stay at
-    // their midpoint value. A chain's drift and kick need only its own
-    // state (the soft contact forces aside, summed first over all the
-    // drifted chains), so they run in one pass over the chains, each chain
-    // warm in cache from its drift to its kick.
-    if (!impulsive)
-    {
-        for (Chain& c : chains_) c.drift(h);
-        softContactForces();
-    }
-    VecX& uHalf = uHalf_;
-    size_t nextPseudo = 0;
+    // kick, implicit in the velocity-dependent terms (centripetal,
+    // gyroscopic, joint damping) by fixed-point iteration, which keeps the
+    // scheme second order; contact forces stay at their midpoint value
+    computeAccelerations();
+    uHalf_.resize(chains_.size());
     for (size_t k = 0; k < chains_.size(); ++k)
     {
-        Chain& c = chains_[k];
-        if (impulsive)
-        {
-            c.drift(h);
-            // the split impulse's pseudo-speeds moved the positions only
-            if
-            (
-                pseudo && nextPseudo < pseudoChains_.size()
-             && pseudoChains_[nextPseudo] == int(k)
-            )
-            {
-                c.speedsRef() -= uSave_[k];
-                ++nextPseudo;
-            }
-        }
-        c.computeAcceleration(p_.gravity);
-        uHalf = c.speeds();
-        c.speedsRef() = uHalf + 0.5*h*c.acceleration();
-        c.recomputeAcceleration(p_.gravity);
-        c.speedsRef() = uHalf + 0.5*h*c.acceleration();
+        uHalf_[k] = chains_[k].speeds();
+        chains_[k].speedsRef() = uHalf_[k] + 0.5*h*chains_[k].acceleration();
+    }
+    // one fixed-point iteration keeps the local error O(h^3)
+    for (size_t k = 0; k < chains_.size(); ++k)
+    {
+        chains_[k].recomputeAcceleration(p_.gravity);
+        chains_[k].speedsRef() = uHalf_[k] + 0.5*h*chains_[k].acceleration();
     }
 
     if (impulsive && !chains_.empty())
@@ -1478,21 +1406,10 @@ double ChainSystem::substep(double hMax)
         // behind it) leaves at e times its approach speed instead: a
         // separation target of the re-solve, which adds no more impulse
         // than that takes (Newton's law, the same for a two-body impact)
-        // A contact deeper than a radius is no impact but an overlap left
-        // from before (chains crossed in the plane, say), which the split
-        // impulse removes: restituting it, or holding its impulse as a
-        // lower bound, would let two opposed contacts of one crossed pair
-        // pump each other up (a drum blew up so at 8e4 m/s)
         const double e = p_.contact.restitution;
-        const double deepOverlap = 0.9*minDiameter_;
         int nImp = 0;
         for (Contact& c : contacts_)
         {
-            if (c.gap < -deepOverlap)
-            {
-                c.lo = 0;
-                continue;
-            }
             if (e > 0 && !specApproach_.empty())
             {
                 const auto it = specApproach_.find(c.key);
