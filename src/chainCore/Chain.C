@@ -4,6 +4,7 @@
 
 #include "Chain.H"
 #include <cmath>
+#include <type_traits>
 
 namespace chainCore
 {
@@ -47,11 +48,9 @@ void Chain::resize()
 {
     const int N = nSegments();
     nDofs_ = nT_ + nR_*(rigid_ ? 1 : N);
-    Gc_.assign(N, Mat3X::Zero(3, nDofs_));
     u_ = VecX::Zero(nDofs_);
     a_ = VecX::Zero(nDofs_);
-    Q_ = VecX::Zero(nDofs_);
-    M_ = MatX::Zero(nDofs_, nDofs_);
+    L_ = MatX::Zero(nDofs_, nDofs_);
 }
 
 
@@ -313,27 +312,193 @@ void Chain::pointJacobian(int i, const Vec3& p, Mat3X& G) const
 
 // * * * * * * * * * * * * * * * * * Dynamics * * * * * * * * * * * * * * * //
 
-void Chain::updateMass()
+namespace
 {
-    M_.setZero();
-    for (int i = 0; i < nSegments(); ++i)
+    // Cholesky factor M = L L^T of a small SPD matrix (column major,
+    // n x n; the lower triangle of L is written, the rest is left; the
+    // diagonal holds 1/L_jj, so that the solves only multiply). Templated
+    // on the size for the sizes chains have (unrolled), with a run-time
+    // size otherwise.
+    template<int N>
+    inline void choleskyFactorT(const double* A, double* L, const int nRun)
     {
-        pointJacobian(i, c_[i], Gc_[i]);
-        const double m = seg_[i].mass();
-        M_.noalias() += m*Gc_[i].transpose()*Gc_[i];
-        const double It = seg_[i].inertiaTransverse();
-        if (nR_ == 1)
+        const int n = (N > 0) ? N : nRun;
+        for (int j = 0; j < n; ++j)
         {
-            M_(rotCol(i), rotCol(i)) += It;
-        }
-        else
-        {
-            const double Ia = seg_[i].inertiaAxial();
-            M_.block<3, 3>(rotCol(i), rotCol(i)) +=
-                It*Mat3::Identity() + (Ia - It)*t_[i]*t_[i].transpose();
+            double d = A[j + n*j];
+            for (int k = 0; k < j; ++k) d -= L[j + n*k]*L[j + n*k];
+            // a singular mass matrix would mean a segment without mass or
+            // inertia, which Chain::check() rejects; keep the result finite
+            d = (d > 0) ? std::sqrt(d) : 1e-300;
+            const double inv = 1/d;
+            L[j + n*j] = inv;
+            for (int i = j + 1; i < n; ++i)
+            {
+                double s = A[i + n*j];
+                for (int k = 0; k < j; ++k) s -= L[i + n*k]*L[j + n*k];
+                L[i + n*j] = s*inv;
+            }
         }
     }
-    ldlt_.compute(M_);
+
+    // x <- (L L^T)^-1 x
+    template<int N>
+    inline void choleskySolveT(const double* L, const int nRun, double* x)
+    {
+        const int n = (N > 0) ? N : nRun;
+        for (int i = 0; i < n; ++i)
+        {
+            double s = x[i];
+            for (int k = 0; k < i; ++k) s -= L[i + n*k]*x[k];
+            x[i] = s*L[i + n*i];
+        }
+        for (int i = n - 1; i >= 0; --i)
+        {
+            double s = x[i];
+            for (int k = i + 1; k < n; ++k) s -= L[k + n*i]*x[k];
+            x[i] = s*L[i + n*i];
+        }
+    }
+
+    // the sizes of chains of up to 4 segments (2D: 2 + N, 3D: 3 + 3N;
+    // rooted and rigid chains fewer), run-time size otherwise
+    #define CHAIN_CORE_SIZES(F, ...) \
+        switch (n) \
+        { \
+            case 1: F<1>(__VA_ARGS__); break; \
+            case 2: F<2>(__VA_ARGS__); break; \
+            case 3: F<3>(__VA_ARGS__); break; \
+            case 4: F<4>(__VA_ARGS__); break; \
+            case 5: F<5>(__VA_ARGS__); break; \
+            case 6: F<6>(__VA_ARGS__); break; \
+            case 9: F<9>(__VA_ARGS__); break; \
+            case 12: F<12>(__VA_ARGS__); break; \
+            case 15: F<15>(__VA_ARGS__); break; \
+            default: F<0>(__VA_ARGS__); break; \
+        }
+
+    void choleskyFactor(const double* A, double* L, const int n)
+    {
+        CHAIN_CORE_SIZES(choleskyFactorT, A, L, n)
+    }
+
+    void choleskySolve(const double* L, const int n, double* x)
+    {
+        CHAIN_CORE_SIZES(choleskySolveT, L, n, x)
+    }
+
+    #undef CHAIN_CORE_SIZES
+}
+
+
+void Chain::solveMass(double* x) const
+{
+    choleskySolve(L_.data(), nDofs_, x);
+}
+
+
+void Chain::updateMass()
+{
+    // M = sum_i m_i Gc_i^T Gc_i + rotational inertia, assembled block by
+    // block from the centre levers a_ij (Gc_i's rotation column j is
+    // -skew(a_ij)): M_wj,wk += m_i [(a_ij . a_ik) 1 - a_ik a_ij^T] and
+    // M_v,wk += -m_i skew(a_ik), no Jacobian formed
+    const int N = nSegments();
+    const int n = nDofs_;
+    const bool free = (root_ == RootCondition::free);
+    // assembled into L_ and factored there in place (the factor of a
+    // column is taken from the column's own entries only)
+    double* M = L_.data();
+    std::fill(M, M + n*n, 0.0);
+    for (int k = 0; k < nT_; ++k) M[k + n*k] = mass_;
+    // the dimension (rotation components) fixed at compile time
+    auto assemble = [&](auto rotations)
+    {
+        constexpr int NR = decltype(rotations)::value;
+        Vec3 a[maxLevers_];
+        for (int i = 0; i < N; ++i)
+        {
+            const double m = seg_[i].mass();
+            const int jEnd = free ? N : i + 1;
+            const double It = seg_[i].inertiaTransverse();
+            const int ci = rotCol(i);
+            if (NR == 1)
+            {
+                M[ci + n*ci] += It;
+            }
+            else
+            {
+                const double Ia = seg_[i].inertiaAxial();
+                for (int r = 0; r < 3; ++r)
+                {
+                    for (int s = 0; s < 3; ++s)
+                    {
+                        M[ci + r + n*(ci + s)] +=
+                            (Ia - It)*t_[i](r)*t_[i](s) + ((r == s) ? It : 0.0);
+                    }
+                }
+            }
+            for (int j0 = 0; j0 < jEnd; j0 += maxLevers_)
+            {
+                // levers in blocks (any number of segments; one block for
+                // chains of up to maxLevers_ segments)
+                const int j1 = std::min(jEnd, j0 + maxLevers_);
+                for (int j = j0; j < j1; ++j) a[j - j0] = centreLever(i, j);
+                for (int j = j0; j < j1; ++j)
+                {
+                    const Vec3& aj = a[j - j0];
+                    const int cj = rotCol(j);
+                    // translation-rotation coupling (vanishes in sum for a free
+                    // chain's mass-centre base, kept for its rounding)
+                    if (nT_ == 2)
+                    {
+                        M[0 + n*cj] -= m*aj.y(); M[cj + n*0] -= m*aj.y();
+                        M[1 + n*cj] += m*aj.x(); M[cj + n*1] += m*aj.x();
+                    }
+                    else if (nT_ == 3)
+                    {
+                        const Vec3 ma = m*aj;
+                        // -skew(ma) at (v, w_j) and its transpose at (w_j, v)
+                        const double S[3][3] =
+                            {{0, ma.z(), -ma.y()}, {-ma.z(), 0, ma.x()}, {ma.y(), -ma.x(), 0}};
+                        for (int r = 0; r < 3; ++r)
+                        {
+                            for (int s = 0; s < 3; ++s)
+                            {
+                                M[r + n*(cj + s)] += S[r][s];
+                                M[cj + s + n*r] += S[r][s];
+                            }
+                        }
+                    }
+                    for (int k = 0; k < jEnd; ++k)
+                    {
+                        const Vec3 ak = (k >= j0 && k < j1) ? a[k - j0] : centreLever(i, k);
+                        const int ck = rotCol(k);
+                        const double d = m*aj.dot(ak);
+                        if (NR == 1)
+                        {
+                            M[cj + n*ck] += d;
+                        }
+                        else
+                        {
+                            // block (j, k): m [(a_j . a_k) 1 - a_k a_j^T]
+                            for (int r = 0; r < 3; ++r)
+                            {
+                                for (int s = 0; s < 3; ++s)
+                                {
+                                    M[cj + r + n*(ck + s)] +=
+                                        ((r == s) ? d : 0.0) - m*ak(r)*aj(s);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    };
+    if (nR_ == 1) assemble(std::integral_constant<int, 1>());
+    else assemble(std::integral_constant<int, 3>());
+    choleskyFactor(M, M, n);
     minvValid_ = false;
 }
 
@@ -394,45 +559,71 @@ void Chain::computeAcceleration(const Vec3& g)
 void Chain::recomputeAcceleration(const Vec3& g)
 {
     const int N = nSegments();
-    std::vector<Vec3>& T = scratchT_;
+    thread_local std::vector<Vec3> T;
     T.resize(N);
     for (int i = 0; i < N; ++i) T[i] = Text_[i] + Tcon_[i];
     addSpringTorques(T);
 
-    Q_.setZero();
+    // the generalized forces Q are summed into a_, then solved in place
+    a_.setZero();
     const bool free = (root_ == RootCondition::free);
-    std::vector<Vec3>& w = scratchW_;
+    thread_local std::vector<Vec3> w;
     w.resize(N);
     for (int j = 0; j < N; ++j) w[j] = omegaOf(j);
-    for (int i = 0; i < N; ++i)
+    double* Q = a_.data();
+    auto sum = [&](auto rotations)
     {
-        const double m = seg_[i].mass();
-        // centripetal part of the centre's acceleration: the levers rotate
-        // with their own segment
-        Vec3 ab = Vec3::Zero();
-        const int jEnd = free ? N : i + 1;
-        for (int j = 0; j < jEnd; ++j)
+        constexpr int NR = decltype(rotations)::value;
+        for (int i = 0; i < N; ++i)
         {
-            ab += w[j].cross(w[j].cross(lever(i, j, c_[i])));
-        }
+            const double m = seg_[i].mass();
+            const int jEnd = free ? N : i + 1;
+            // centripetal part of the centre's acceleration: the levers rotate
+            // with their own segment
+            Vec3 ab = Vec3::Zero();
+            for (int j = 0; j < jEnd; ++j)
+            {
+                // in the plane w x (w x a) = -w_z^2 a
+                if (NR == 1) ab -= (w[j].z()*w[j].z())*centreLever(i, j);
+                else ab += w[j].cross(w[j].cross(centreLever(i, j)));
+            }
+            Vec3 F = Fext_[i] + Fcon_[i] + m*(g - ab);
+            if (dim_ == Dimension::two) F.z() = 0;
 
-        Vec3 F = Fext_[i] + Fcon_[i] + m*g;
-        if (dim_ == Dimension::two) F.z() = 0;
-        Q_.noalias() += Gc_[i].transpose()*(F - m*ab);
+            // Gc_i^T F: the force itself on the translation and a_ij x F on
+            // rotation j
+            for (int k = 0; k < nT_; ++k) Q[k] += F(k);
+            for (int j = 0; j < jEnd; ++j)
+            {
+                const Vec3 a = centreLever(i, j);
+                const int cj = rotCol(j);
+                if (NR == 1)
+                {
+                    Q[cj] += a.x()*F.y() - a.y()*F.x();
+                }
+                else
+                {
+                    const Vec3 aF = a.cross(F);
+                    Q[cj] += aF.x(); Q[cj + 1] += aF.y(); Q[cj + 2] += aF.z();
+                }
+            }
 
-        if (nR_ == 1)
-        {
-            Q_(rotCol(i)) += T[i].z();
+            if (NR == 1)
+            {
+                Q[rotCol(i)] += T[i].z();
+            }
+            else
+            {
+                const double It = seg_[i].inertiaTransverse();
+                const double Ia = seg_[i].inertiaAxial();
+                const Vec3 Iw = It*w[i] + (Ia - It)*t_[i].dot(w[i])*t_[i];
+                a_.segment<3>(rotCol(i)) += T[i] - w[i].cross(Iw);
+            }
         }
-        else
-        {
-            const double It = seg_[i].inertiaTransverse();
-            const double Ia = seg_[i].inertiaAxial();
-            const Vec3 Iw = It*w[i] + (Ia - It)*t_[i].dot(w[i])*t_[i];
-            Q_.segment<3>(rotCol(i)) += T[i] - w[i].cross(Iw);
-        }
-    }
-    a_ = ldlt_.solve(Q_);
+    };
+    if (nR_ == 1) sum(std::integral_constant<int, 1>());
+    else sum(std::integral_constant<int, 3>());
+    solveMass(a_.data());
 }
 
 
@@ -455,7 +646,17 @@ void Chain::drift(double h)
 
 double Chain::kineticEnergy() const
 {
-    return 0.5*u_.dot(M_*u_);
+    // 1/2 u^T L L^T u = 1/2 |L^T u|^2 (L's diagonal is stored inverted)
+    const int n = nDofs_;
+    const double* L = L_.data();
+    double E = 0;
+    for (int j = 0; j < n; ++j)
+    {
+        double y = u_(j)/L[j + n*j];
+        for (int i = j + 1; i < n; ++i) y += L[i + n*j]*u_(i);
+        E += y*y;
+    }
+    return 0.5*E;
 }
 
 
@@ -550,10 +751,16 @@ namespace
 
 double Chain::maxPointSpeed() const
 {
+    const int N = nSegments();
+    const bool free = (root_ == RootCondition::free);
+    const Vec3 vb = v0();
     double v = 0;
-    for (int i = 0; i < nSegments(); ++i)
+    for (int i = 0; i < N; ++i)
     {
-        const double vi = velocity(i).norm() + omega(i).norm()*0.5*seg_[i].length;
+        Vec3 vc = vb;
+        const int jEnd = free ? N : i + 1;
+        for (int j = 0; j < jEnd; ++j) vc += omegaOf(j).cross(centreLever(i, j));
+        const double vi = vc.norm() + omegaOf(i).norm()*0.5*seg_[i].length;
         if (!std::isfinite(vi)) return vi;
         v = std::max(v, vi);
     }

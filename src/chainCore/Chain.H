@@ -48,7 +48,6 @@ Description
 #define chainCore_Chain_H
 
 #include "Segment.H"
-#include <Eigen/Cholesky>
 #include <vector>
 
 namespace chainCore
@@ -176,7 +175,8 @@ public:
         {
             if (!minvValid_)
             {
-                Minv_ = ldlt_.solve(MatX::Identity(nDofs_, nDofs_));
+                Minv_ = MatX::Identity(nDofs_, nDofs_);
+                for (int k = 0; k < nDofs_; ++k) solveMass(Minv_.col(k).data());
                 minvValid_ = true;
             }
             return Minv_;
@@ -228,6 +228,17 @@ private:
     int rotCol(int j) const { return nT_ + (rigid_ ? 0 : nR_*j); }
     //- Lever of omega_j in the velocity of point p on segment i
     Vec3 lever(int i, int j, const Vec3& p) const;
+    //- Lever of omega_j in the velocity of segment i's centre
+    Vec3 centreLever(int i, int j) const
+    {
+        if (j < i) return seg_[j].length*t_[j] - b_[j];
+        if (j == i) return 0.5*seg_[i].length*t_[i] - b_[i];
+        return -b_[j];
+    }
+    //- x <- M^-1 x with the current factor (nDofs numbers)
+    void solveMass(double* x) const;
+    //- Levers kept on the stack per block in the mass assembly
+    static constexpr int maxLevers_ = 8;
     Vec3 omegaOf(int j) const { return omegaFromSpeeds(u_, j); }
     Vec3 omegaFromSpeeds(const VecX& u, int j) const;
     void addSpringTorques(std::vector<Vec3>& T) const;
@@ -251,15 +262,12 @@ private:
 
     // derived
     std::vector<Vec3> t_, c_;
-    std::vector<Mat3X> Gc_;     // centre Jacobians
-    MatX M_;
-    Eigen::LDLT<MatX> ldlt_;
+    MatX L_;                    // Cholesky factor of M (lower triangle,
+                                // diagonal inverted); M itself is not kept
     mutable MatX Minv_;
     mutable bool minvValid_ = false;
-    VecX Q_, a_;
+    VecX a_;
 
-    // scratch of the force assembly (no allocation per step)
-    std::vector<Vec3> scratchT_, scratchW_;
 
     // loads
     std::vector<Vec3> Fext_, Text_, Fcon_, Tcon_;

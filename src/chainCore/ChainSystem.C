@@ -126,9 +126,9 @@ void ChainSystem::replaceChains
         out = newFirst[newOf[c]] + (s - oldFirst[c]);
         return true;
     };
-    auto remap = [&](std::unordered_map<uint64_t, Vec3>& m)
+    auto remap = [&](KeyCache& m)
     {
-        std::unordered_map<uint64_t, Vec3> out;
+        KeyCache out;
         out.reserve(m.size());
         for (const auto& kv : m)
         {
@@ -138,8 +138,9 @@ void ChainSystem::replaceChains
             uint64_t na, nb;
             if (a >= oldN || !mapNumber(a, na) || !mapNumber(b, nb)) continue;
             if (b < oldN && nb <= na) continue;         // the pair changed order
-            out.emplace((na << 36) | (nb << 4) | f, kv.second);
+            out.insert((na << 36) | (nb << 4) | f, kv.second);
         }
+        out.finish();
         m.swap(out);
     };
     remap(specCache_);
@@ -164,15 +165,9 @@ void ChainSystem::clearContactMemory()
 ChainSystem::ContactMemory ChainSystem::contactMemory() const
 {
     ContactMemory m;
-    auto dump = [](const std::unordered_map<uint64_t, Vec3>& c,
-                   std::vector<std::pair<uint64_t, Vec3>>& out)
+    auto dump = [](const KeyCache& c, std::vector<std::pair<uint64_t, Vec3>>& out)
     {
-        out.assign(c.begin(), c.end());
-        std::sort
-        (
-            out.begin(), out.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; }
-        );
+        out.assign(c.begin(), c.end());     // sorted by key
     };
     dump(specCache_, m.speculative);
     dump(impactCache_, m.impact);
@@ -183,9 +178,9 @@ ChainSystem::ContactMemory ChainSystem::contactMemory() const
 
 void ChainSystem::setContactMemory(const ContactMemory& m)
 {
-    specCache_ = {m.speculative.begin(), m.speculative.end()};
-    impactCache_ = {m.impact.begin(), m.impact.end()};
-    history_ = {m.history.begin(), m.history.end()};
+    specCache_ = KeyCache(m.speculative.begin(), m.speculative.end());
+    impactCache_ = KeyCache(m.impact.begin(), m.impact.end());
+    history_ = KeyCache(m.history.begin(), m.history.end());
 }
 
 
@@ -206,6 +201,7 @@ int ChainSystem::addWall(const Wall& w)
 void ChainSystem::indexSegments()
 {
     owner_.clear();
+    segReach_.clear();
     chainFirst_.clear();
     maxExtent_ = 0;
     minDiameter_ = std::numeric_limits<double>::max();
@@ -218,6 +214,7 @@ void ChainSystem::indexSegments()
         {
             owner_.emplace_back(int(c), s);
             const SegmentProperties& sp = chains_[c].segment(s);
+            segReach_.push_back(0.5*sp.length + sp.radius());
             maxExtent_ = std::max(maxExtent_, sp.length + sp.diameter);
             minDiameter_ = std::min(minDiameter_, sp.diameter);
             maxDiameter_ = std::max(maxDiameter_, sp.diameter);
@@ -245,25 +242,20 @@ double ChainSystem::fastestChain(int& chain, bool& finite) const
     finite = true;
     for (size_t k = 0; k < chains_.size(); ++k)
     {
-        const Chain& c = chains_[k];
-        for (int i = 0; i < c.nSegments(); ++i)
+        const double vi = chains_[k].maxPointSpeed();
+        if (!std::isfinite(vi))
         {
-            const double vi =
-                c.velocity(i).norm() + c.omega(i).norm()*0.5*c.segment(i).length;
-            if (!std::isfinite(vi))
-            {
-                if (finite) chain = int(k);
-                finite = false;
-            }
-            else if (finite && (vi > v || chain < 0))
-            {
-                v = vi;
-                chain = int(k);
-            }
-            else if (vi > v)
-            {
-                v = vi;
-            }
+            if (finite) chain = int(k);
+            finite = false;
+        }
+        else if (finite && (vi > v || chain < 0))
+        {
+            v = vi;
+            chain = int(k);
+        }
+        else if (vi > v)
+        {
+            v = vi;
         }
     }
     return v;
@@ -364,18 +356,50 @@ double ChainSystem::detectionGap(double h, double vMax) const
 
 // * * * * * * * * * * * * * * * * Detection  * * * * * * * * * * * * * * * //
 
-void ChainSystem::findCandidates(double maxGap)
+double ChainSystem::centreDisplacement2() const
+{
+    double d2 = 0;
+    size_t k = 0;
+    for (const Chain& ch : chains_)
+    {
+        for (int i = 0; i < ch.nSegments(); ++i, ++k)
+        {
+            d2 = std::max(d2, (ch.centre(i) - centres_[k]).squaredNorm());
+        }
+    }
+    return d2;
+}
+
+
+double ChainSystem::scanChains(double& d2) const
+{
+    // fastestChain's speed (finite chains) and centreDisplacement2() in one
+    // pass over the chains' memory
+    double v = 0;
+    d2 = 0;
+    size_t k = 0;
+    for (const Chain& ch : chains_)
+    {
+        const double vi = ch.maxPointSpeed();
+        if (std::isfinite(vi) && vi > v) v = vi;
+        if (!candValid_) continue;
+        for (int i = 0; i < ch.nSegments(); ++i, ++k)
+        {
+            d2 = std::max(d2, (ch.centre(i) - centres_[k]).squaredNorm());
+        }
+    }
+    return v;
+}
+
+
+void ChainSystem::findCandidates(double maxGap, double d2)
 {
     // a pair within maxGap now was within maxGap + 2 d + the walls' travel
     // at the search, d the largest displacement of a segment centre since
+    // (d2 = d^2 when the caller has it, else negative)
     if (candValid_)
     {
-        double d2 = 0;
-        for (size_t k = 0; k < owner_.size(); ++k)
-        {
-            const Vec3 c = chains_[owner_[k].first].centre(owner_[k].second);
-            d2 = std::max(d2, (c - centres_[k]).squaredNorm());
-        }
+        if (d2 < 0) d2 = centreDisplacement2();
         if (std::isfinite(d2) && maxGap + 2*std::sqrt(d2) + wallMoved_ <= candGap_) return;
     }
     // the search takes the grid's whole margin (cells of maxExtent_ plus
@@ -391,9 +415,12 @@ void ChainSystem::findCandidates(double maxGap)
 
 void ChainSystem::searchCandidates(double maxGap)
 {
-    for (size_t k = 0; k < owner_.size(); ++k)
     {
-        centres_[k] = chains_[owner_[k].first].centre(owner_[k].second);
+        size_t k = 0;
+        for (const Chain& ch : chains_)
+        {
+            for (int i = 0; i < ch.nSegments(); ++i) centres_[k++] = ch.centre(i);
+        }
     }
     // periodic images of the segments near a periodic plane
     images_.clear();
@@ -474,10 +501,7 @@ void ChainSystem::searchCandidates(double maxGap)
                 if (code != 0) return;
                 if (!p_.selfContact || std::abs(oi.second - oj.second) <= 1) return;
             }
-            const SegmentProperties& si = chains_[oi.first].segment(oi.second);
-            const SegmentProperties& sj = chains_[oj.first].segment(oj.second);
-            const double reach =
-                0.5*(si.length + sj.length) + si.radius() + sj.radius() + maxGap;
+            const double reach = segReach_[a] + segReach_[b] + maxGap;
             if (((*items)[i] - (*items)[j]).squaredNorm() <= reach*reach)
             {
                 candidates_.push_back({a, b, code});
@@ -531,8 +555,7 @@ void ChainSystem::searchCandidates(double maxGap)
             x,
             [&](uint32_t f) { wallCandidates_.push_back({k, uint32_t(faceWall[f]), code}); }
         );
-        const SegmentProperties& sp = chains_[owner_[k].first].segment(owner_[k].second);
-        const double reach = 0.5*sp.length + sp.radius() + maxGap;
+        const double reach = segReach_[k] + maxGap;
         for (int w : planes_)
         {
             const Wall& W = walls_[w];
@@ -587,18 +610,26 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
     // capsules within maxGap have overlapping boxes, so a pair whose boxes
     // do not overlap is skipped before the exact closest points (most of
     // the broad phase's neighbours in a loose lattice or a bed)
-    auto& lo = boxLo_;
-    auto& hi = boxHi_;
-    lo.resize(owner_.size());
-    hi.resize(owner_.size());
-    for (size_t k = 0; k < owner_.size(); ++k)
+    // (all boxes first when segments have a candidate each or more, as
+    // in a bed; else each candidate's two, as in a dilute cloud)
+    auto box = [&](size_t k, Vec3& l, Vec3& u)
     {
         const Chain& C = chains_[owner_[k].first];
         const int i = owner_[k].second;
         const Vec3 a = C.segmentStart(i), b = C.segmentEnd(i);
         const Vec3 grow = Vec3::Constant(C.segment(i).radius() + 0.5*maxGap);
-        lo[k] = a.cwiseMin(b) - grow;
-        hi[k] = a.cwiseMax(b) + grow;
+        l = a.cwiseMin(b) - grow;
+        u = a.cwiseMax(b) + grow;
+    };
+    auto& lo = boxLo_;
+    auto& hi = boxHi_;
+    const bool allBoxes =
+        candidates_.size() + wallCandidates_.size() >= owner_.size();
+    if (allBoxes)
+    {
+        lo.resize(owner_.size());
+        hi.resize(owner_.size());
+        for (size_t k = 0; k < owner_.size(); ++k) box(k, lo[k], hi[k]);
     }
     // face boxes: kept from the broad phase, moving faces' taken now
     for (size_t k = 0; k < walls_.size() && k < faceLo_.size(); ++k)
@@ -622,7 +653,17 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
     for (const Candidate& cd : candidates_)
     {
         const Vec3 S = shiftOf(cd.shift);
-        if (apart(lo[cd.a], hi[cd.a], lo[cd.b] + S, hi[cd.b] + S)) continue;
+        if (allBoxes)
+        {
+            if (apart(lo[cd.a], hi[cd.a], lo[cd.b] + S, hi[cd.b] + S)) continue;
+        }
+        else
+        {
+            Vec3 la, ha, lb, hb;
+            box(cd.a, la, ha);
+            box(cd.b, lb, hb);
+            if (apart(la, ha, lb + S, hb + S)) continue;
+        }
         const auto& oa = owner_[cd.a];
         const auto& ob = owner_[cd.b];
         const Chain& A = chains_[oa.first];
@@ -637,7 +678,7 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
         );
         for (int k = 0; k < n; ++k)
         {
-            Contact c;
+            Contact& c = out.emplace_back();
             c.ca = oa.first; c.sa = oa.second;
             c.cb = ob.first; c.sb = ob.second;
             c.feature = gc[k].feature;
@@ -651,7 +692,6 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
             c.pB = c.pA - S;
             c.gap = gc[k].gap;
             c.weight = 1.0/n;
-            out.push_back(c);
         }
     }
     for (const WallCandidate& wc : wallCandidates_)
@@ -662,7 +702,10 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
         {
             // the face's box against the capsule's, grown by the whole gap
             const Vec3 g = Vec3::Constant(0.5*maxGap);
-            if (apart(lo[wc.seg] + S - g, hi[wc.seg] + S + g, faceLo_[wc.wall], faceHi_[wc.wall]))
+            Vec3 la, ha;
+            if (allBoxes) { la = lo[wc.seg]; ha = hi[wc.seg]; }
+            else box(wc.seg, la, ha);
+            if (apart(la + S - g, ha + S + g, faceLo_[wc.wall], faceHi_[wc.wall]))
             {
                 continue;
             }
@@ -677,7 +720,7 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
         );
         for (int k = 0; k < n; ++k)
         {
-            Contact c;
+            Contact& c = out.emplace_back();
             c.ca = oa.first; c.sa = oa.second;
             c.cb = -1; c.sb = int(wc.wall);
             c.feature = gc[k].feature;
@@ -689,7 +732,6 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
             c.pB = gc[k].pB;
             c.gap = gc[k].gap;
             c.weight = 1.0/n;
-            out.push_back(c);
         }
     }
 }
@@ -905,6 +947,8 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
         double W[NR*NR];
         double lambda[NR];
         double lo, target, vW[NR];
+        // 1/W_nn, and the inverse of the tangential block (2D: 1/W_tt)
+        double invWn, iT[4];
     };
     std::vector<Row> rows(nc);
     const double* arena = arena_.data();
@@ -924,6 +968,18 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
             r.vW[a] = c.vWall(a);
         }
         r.lo = c.lo; r.target = c.target;
+        r.invWn = 1/r.W[0];
+        if (NR == 2)
+        {
+            r.iT[0] = 1/r.W[1 + NR];
+        }
+        else
+        {
+            const double a = r.W[1 + NR], b = r.W[1 + NR*(NR - 1)];
+            const double e = r.W[NR - 1 + NR], f = r.W[NR - 1 + NR*(NR - 1)];
+            const double idet = 1/(a*f - b*e);
+            r.iT[0] = f*idet; r.iT[1] = -b*idet; r.iT[2] = -e*idet; r.iT[3] = a*idet;
+        }
     }
 
     // Islands: chains joined by contacts (walls, infinitely heavy, join
@@ -986,13 +1042,13 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
                 for (int k = 0; k < NR; ++k) v[k] -= r.JB[k + NR*j]*r.uB[j];
 
             double d[NR];
-            const double ln = std::max(r.lo, r.lambda[0] - (v[0] - r.target)/r.W[0]);
+            const double ln = std::max(r.lo, r.lambda[0] - (v[0] - r.target)*r.invWn);
             d[0] = ln - r.lambda[0];
             const double cap = mu*ln;
             if (NR == 2)
             {
                 const double vt = v[1] + r.W[1]*d[0];
-                double lt = (cap > 0) ? r.lambda[1] - vt/r.W[1 + NR] : 0.0;
+                double lt = (cap > 0) ? r.lambda[1] - vt*r.iT[0] : 0.0;
                 lt = std::max(-cap, std::min(cap, lt));
                 d[1] = lt - r.lambda[1];
             }
@@ -1003,11 +1059,8 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
                 double l1 = 0, l2 = 0;
                 if (cap > 0)
                 {
-                    const double a = r.W[1 + NR], b = r.W[1 + NR*(NR - 1)];
-                    const double e = r.W[NR - 1 + NR], f = r.W[NR - 1 + NR*(NR - 1)];
-                    const double det = a*f - b*e;
-                    l1 = r.lambda[1] - ( f*vt1 - b*vt2)/det;
-                    l2 = r.lambda[NR - 1] - (-e*vt1 + a*vt2)/det;
+                    l1 = r.lambda[1] - (r.iT[0]*vt1 + r.iT[1]*vt2);
+                    l2 = r.lambda[NR - 1] - (r.iT[2]*vt1 + r.iT[3]*vt2);
                     const double ln2 = std::sqrt(l1*l1 + l2*l2);
                     if (ln2 > cap) { l1 *= cap/ln2; l2 *= cap/ln2; }
                 }
@@ -1055,14 +1108,14 @@ template int ChainSystem::solveT<3>(std::vector<Contact>&, bool);
 
 void ChainSystem::warmStart
 (
-    std::vector<Contact>& cs, const std::unordered_map<uint64_t, Vec3>& cache
+    std::vector<Contact>& cs, const KeyCache& cache
 )
 {
     for (Contact& c : cs)
     {
-        auto it = cache.find(c.key);
-        if (it == cache.end()) continue;
-        Vec3 l = it->second;
+        const Vec3* it = cache.find(c.key);
+        if (!it) continue;
+        Vec3 l = *it;
         l(0) = std::max(l(0), c.lo);
         c.lambda = l;
         applyImpulse(c, l);
@@ -1072,15 +1125,16 @@ void ChainSystem::warmStart
 
 void ChainSystem::store
 (
-    const std::vector<Contact>& cs, std::unordered_map<uint64_t, Vec3>& cache
+    const std::vector<Contact>& cs, KeyCache& cache
 ) const
 {
     cache.clear();
     cache.reserve(cs.size());
     for (const Contact& c : cs)
     {
-        if (c.lambda(0) > 0) cache.emplace(c.key, c.lambda);
+        if (c.lambda(0) > 0) cache.insert(c.key, c.lambda);
     }
+    cache.finish();
 }
 
 
@@ -1098,7 +1152,8 @@ void ChainSystem::softContactForces()
     // list was searched)
     narrowPhaseUnsorted(0.0, contacts_);
 
-    std::unordered_map<uint64_t, Vec3> history;
+    KeyCache& history = historyNew_;
+    history.clear();
     history.reserve(contacts_.size());
     stats_.maxOverlap = 0;
     int n = 0;
@@ -1133,15 +1188,14 @@ void ChainSystem::softContactForces()
         s.rEff = rEff;
         s.dt = stats_.h;
         Vec3 hist = Vec3::Zero();
-        auto it = history_.find(c.key);
-        if (it != history_.end())
+        if (const Vec3* it = history_.find(c.key))
         {
-            hist = it->second - it->second.dot(c.n)*c.n;   // rotate into the tangent plane
+            hist = *it - it->dot(c.n)*c.n;      // rotate into the tangent plane
         }
         double Fn;
         Vec3 Ft;
         model_->force(s, hist, Fn, Ft);
-        history.emplace(c.key, hist);
+        history.insert(c.key, hist);
         stats_.maxOverlap = std::max(stats_.maxOverlap, -c.gap);
 
         // a line contact resolved at n points shares one contact's force
@@ -1155,6 +1209,7 @@ void ChainSystem::softContactForces()
             B.contactTorque()[c.sb] -= (c.pB - B.centre(c.sb)).cross(F);
         }
     }
+    history.finish();
     history_.swap(history);
     stats_.nContacts = n;
 }
@@ -1203,9 +1258,11 @@ double ChainSystem::substep(double hMax)
 
     if (impulsive && !chains_.empty())
     {
-        vMaxStep_ = std::max(maxPointSpeed(), vDetect_);
+        double d2;
+        const double vChains = scanChains(d2);
+        vMaxStep_ = std::max(std::max(vChains, maxWallSpeed()), vDetect_);
         const double gapMax = detectionGap(h, vMaxStep_);
-        findCandidates(gapMax);
+        findCandidates(gapMax, d2);
         narrowPhase(gapMax, contacts_);
         buildRows(contacts_);
 
@@ -1343,12 +1400,6 @@ double ChainSystem::substep(double hMax)
         }
     }
 
-    // drift
-    for (Chain& c : chains_) c.drift(h);
-    if (pseudo)
-    {
-        for (const int k : pseudoChains_) chains_[k].speedsRef() -= uSave_[k];
-    }
     wallMoved_ += h*maxWallSpeed();     // the candidates' budget (0: no wall moves)
     for (Wall& w : walls_)
     {
@@ -1359,21 +1410,42 @@ double ChainSystem::substep(double hMax)
     t_ += h;
     stats_.h = h;
 
-    // kick, implicit in the velocity-dependent terms (centripetal,
-    // gyroscopic, joint damping) by fixed-point iteration, which keeps the
-    // scheme second order; contact forces stay at their midpoint value
-    computeAccelerations();
-    uHalf_.resize(chains_.size());
-    for (size_t k = 0; k < chains_.size(); ++k)
+    // drift, then the kick, implicit in the velocity-dependent terms
+    // (centripetal, gyroscopic, joint damping) by one fixed-point
+    // iteration, which keeps the local error O(h^3); contact forces stay at
+    // their midpoint value. A chain's drift and kick need only its own
+    // state (the soft contact forces aside, summed first over all the
+    // drifted chains), so they run in one pass over the chains, each chain
+    // warm in cache from its drift to its kick.
+    if (!impulsive)
     {
-        uHalf_[k] = chains_[k].speeds();
-        chains_[k].speedsRef() = uHalf_[k] + 0.5*h*chains_[k].acceleration();
+        for (Chain& c : chains_) c.drift(h);
+        softContactForces();
     }
-    // one fixed-point iteration keeps the local error O(h^3)
+    VecX& uHalf = uHalf_;
+    size_t nextPseudo = 0;
     for (size_t k = 0; k < chains_.size(); ++k)
     {
-        chains_[k].recomputeAcceleration(p_.gravity);
-        chains_[k].speedsRef() = uHalf_[k] + 0.5*h*chains_[k].acceleration();
+        Chain& c = chains_[k];
+        if (impulsive)
+        {
+            c.drift(h);
+            // the split impulse's pseudo-speeds moved the positions only
+            if
+            (
+                pseudo && nextPseudo < pseudoChains_.size()
+             && pseudoChains_[nextPseudo] == int(k)
+            )
+            {
+                c.speedsRef() -= uSave_[k];
+                ++nextPseudo;
+            }
+        }
+        c.computeAcceleration(p_.gravity);
+        uHalf = c.speeds();
+        c.speedsRef() = uHalf + 0.5*h*c.acceleration();
+        c.recomputeAcceleration(p_.gravity);
+        c.speedsRef() = uHalf + 0.5*h*c.acceleration();
     }
 
     if (impulsive && !chains_.empty())
@@ -1406,10 +1478,21 @@ double ChainSystem::substep(double hMax)
         // behind it) leaves at e times its approach speed instead: a
         // separation target of the re-solve, which adds no more impulse
         // than that takes (Newton's law, the same for a two-body impact)
+        // A contact deeper than a radius is no impact but an overlap left
+        // from before (chains crossed in the plane, say), which the split
+        // impulse removes: restituting it, or holding its impulse as a
+        // lower bound, would let two opposed contacts of one crossed pair
+        // pump each other up (a drum blew up so at 8e4 m/s)
         const double e = p_.contact.restitution;
+        const double deepOverlap = 0.9*minDiameter_;
         int nImp = 0;
         for (Contact& c : contacts_)
         {
+            if (c.gap < -deepOverlap)
+            {
+                c.lo = 0;
+                continue;
+            }
             if (e > 0 && !specApproach_.empty())
             {
                 const auto it = specApproach_.find(c.key);

@@ -58,6 +58,7 @@ Description
 #include "BroadPhase.H"
 #include "Chain.H"
 #include "ContactModel.H"
+#include "KeyCache.H"
 #include "Wall.H"
 #include <memory>
 #include <unordered_map>
@@ -287,7 +288,12 @@ private:
     //  when the segments or walls have moved too far since the last search
     //  (a Verlet list: the search takes the whole margin of the grid; the
     //  segment centres of the search are kept and compared)
-    void findCandidates(double maxGap);
+    void findCandidates(double maxGap, double d2 = -1);
+    //- Largest squared displacement of a segment centre since the search
+    double centreDisplacement2() const;
+    //- The fastest finite chain's speed and (candidates valid) the largest
+    //  squared centre displacement, in one pass
+    double scanChains(double& d2) const;
     void searchCandidates(double maxGap);
     void narrowPhase(double maxGap, std::vector<Contact>& out) const;
     void narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) const;
@@ -296,8 +302,8 @@ private:
     void applyImpulse(const Contact& c, const Vec3& dLambda);
     int solve(std::vector<Contact>& cs, bool friction);
     template<int NR> int solveT(std::vector<Contact>& cs, bool friction);
-    void warmStart(std::vector<Contact>& cs, const std::unordered_map<uint64_t, Vec3>& cache);
-    void store(const std::vector<Contact>& cs, std::unordered_map<uint64_t, Vec3>& cache) const;
+    void warmStart(std::vector<Contact>& cs, const KeyCache& cache);
+    void store(const std::vector<Contact>& cs, KeyCache& cache) const;
     void softContactForces();
     //- The chains of the contacts cs, sorted, each once
     void chainsOf(const std::vector<Contact>& cs, std::vector<int>& out) const;
@@ -310,6 +316,7 @@ private:
     std::vector<Chain> chains_;
     std::vector<Wall> walls_;
     std::vector<std::pair<int, int>> owner_;    // global segment -> (chain, seg)
+    std::vector<double> segReach_;              // half length + radius
     std::vector<int> chainFirst_;
 
     double t_ = 0;
@@ -344,14 +351,15 @@ private:
     mutable std::vector<std::pair<double, uint32_t>> heightScratch_;
     mutable std::vector<Vec3> boxLo_, boxHi_;       // capsule boxes (narrow phase)
     mutable std::vector<Vec3> faceLo_, faceHi_;     // face walls' boxes, by wall
-    std::vector<VecX> uHalf_, uSave_;
+    VecX uHalf_;                    // scratch of the kick
+    std::vector<VecX> uSave_;
     std::vector<size_t> speedOffset_;
     std::vector<int> touched_, pseudoChains_;
     std::vector<int> islandOf_, touchedIndex_, islandKey_;
     std::vector<size_t> order_;
     std::vector<double> flat_;
     std::vector<double> arena_;
-    std::unordered_map<uint64_t, Vec3> specCache_, impactCache_, history_;
+    KeyCache specCache_, impactCache_, history_, historyNew_;
     //- Impacts caught by speculative contacts in this sub-step: their
     //  approach speed -v_n before the speculative pass stopped them
     std::unordered_map<uint64_t, double> specApproach_;
