@@ -1504,8 +1504,14 @@ double ChainSystem::substep(double hMax)
                     continue;
                 }
             }
+            // A contact that carried load at the end of the last step is
+            // an enduring contact, not a collision: its approach is load
+            // passed on through a pile (or what the iterative solve left
+            // of it), and restituting it would make a resting bed of many
+            // layers jitter and creep. Only contacts that close anew are
+            // impacts
             const double Pc = c.lambda(0);
-            if (e > 0 && c.vn0 < -vRest && Pc > 0)
+            if (e > 0 && c.vn0 < -vRest && Pc > 0 && !impactCache_.find(c.key))
             {
                 const Vec3 d(e*Pc, 0, 0);
                 c.lambda += d;
