@@ -100,3 +100,44 @@ TEST(Pile, ContactCountsPerSegment)
     EXPECT_EQ(bottom, sys.statistics().nContacts);
     EXPECT_LT(top, bottom);
 }
+
+
+// Restitution is for impacts, contacts that close anew, not for enduring
+// contacts: a contact that carried load at the end of the last step and
+// still approaches faster than the restitution threshold at the end of
+// this one is load passed on through a pile, or what the iterative solve
+// left there, and is stopped without rebound. Restituting such contacts
+// kept a 1000-fibre pile of 63 layers jittering for ever (tests/benchmarks:
+// 132 impacts per step at 20 sweeps). Here a rod rests on the floor; it is
+// then lifted by half the resting envelope and driven into the floor at
+// 5 cm/s: its contacts are enduring, and it stops. The same rod set down
+// afresh (no contact memory) at that height and speed bounces at e times
+// its approach speed (Poisson)
+TEST(Pile, EnduringContactsAreNotRestituted)
+{
+    const double e = 0.4, v = 0.05, h = 1e-4;
+    const SegmentProperties s = rod(5e-3, 3.4e-4);
+    const double lift = 0.5e-3*s.diameter;         // half the resting envelope
+    auto drive = [&](bool enduring)
+    {
+        SystemParameters p = params2D();
+        p.contact.restitution = e;
+        p.contact.friction = 0.5;
+        p.maxStep = h;
+        ChainSystem sys(p);
+        sys.addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
+        Chain c = Chain::uniform(Dimension::two, 3, s);
+        c.setStraight(Vec3(0, s.radius(), 0), Vec3::UnitX());
+        c.setAllJoints({2e-6, 1e-9});
+        sys.addChain(c);
+        if (enduring) sys.advance(0.01);            // resting: contacts carry its weight
+        Chain& C = sys.chains()[0];
+        const double y = C.segmentStart(0).y();
+        C.setStraight(Vec3(0, y + lift, 0), Vec3::UnitX());
+        C.setRigidVelocity(Vec3(0, -v, 0), Vec3::Zero());
+        sys.step(h);
+        return sys.chains()[0].pointVelocity(1, sys.chains()[0].centre(1)).y();
+    };
+    EXPECT_NEAR(drive(true), 0.0, 9.81*h) << "an enduring contact bounced";
+    EXPECT_NEAR(drive(false), e*v, 0.05*e*v) << "an impact did not restitute";
+}
