@@ -18,7 +18,10 @@ Description
         contact feels the whole fibre it belongs to. Impacts slower than
         restitutionThreshold are perfectly inelastic, so a resting bed
         neither bounces nor jitters (default 0.01 m/s: a rebound below it
-        would rise 5 um); overlaps deeper than 1e-3 d are removed by a split
+        would rise 5 um), and so are enduring contacts, those that carried
+        load at the end of the previous step (load passed on through a
+        pile, or what the iterative solve left there, is no collision);
+        overlaps deeper than 1e-3 d are removed by a split
         impulse at no more than recoverySpeed.
 
     linearSpringDashpot
