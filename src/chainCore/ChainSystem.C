@@ -287,14 +287,6 @@ double ChainSystem::maxWallSpeed() const
 }
 
 
-double ChainSystem::maxPointSpeed() const
-{
-    int fastest;
-    bool finite;
-    return std::max(fastestChain(fastest, finite), maxWallSpeed());
-}
-
-
 double ChainSystem::stableTimeStep()
 {
     return stableTimeStepLimit().h;
@@ -356,17 +348,22 @@ double ChainSystem::detectionGap(double h, double vMax) const
 
 // * * * * * * * * * * * * * * * * Detection  * * * * * * * * * * * * * * * //
 
+double ChainSystem::displacement2(const Chain& ch, size_t& k) const
+{
+    double d2 = 0;
+    for (int i = 0; i < ch.nSegments(); ++i, ++k)
+    {
+        d2 = std::max(d2, (ch.centre(i) - centres_[k]).squaredNorm());
+    }
+    return d2;
+}
+
+
 double ChainSystem::centreDisplacement2() const
 {
     double d2 = 0;
     size_t k = 0;
-    for (const Chain& ch : chains_)
-    {
-        for (int i = 0; i < ch.nSegments(); ++i, ++k)
-        {
-            d2 = std::max(d2, (ch.centre(i) - centres_[k]).squaredNorm());
-        }
-    }
+    for (const Chain& ch : chains_) d2 = std::max(d2, displacement2(ch, k));
     return d2;
 }
 
@@ -382,11 +379,7 @@ double ChainSystem::scanChains(double& d2) const
     {
         const double vi = ch.maxPointSpeed();
         if (std::isfinite(vi) && vi > v) v = vi;
-        if (!candValid_) continue;
-        for (int i = 0; i < ch.nSegments(); ++i, ++k)
-        {
-            d2 = std::max(d2, (ch.centre(i) - centres_[k]).squaredNorm());
-        }
+        if (candValid_) d2 = std::max(d2, displacement2(ch, k));
     }
     return v;
 }

@@ -289,7 +289,10 @@ private:
     //  (a Verlet list: the search takes the whole margin of the grid; the
     //  segment centres of the search are kept and compared)
     void findCandidates(double maxGap, double d2 = -1);
-    //- Largest squared displacement of a segment centre since the search
+    //- Largest squared displacement of a segment centre since the search:
+    //  of one chain (k: its first segment's index, advanced past it) and
+    //  of all
+    double displacement2(const Chain& ch, size_t& k) const;
     double centreDisplacement2() const;
     //- The fastest finite chain's speed and (candidates valid) the largest
     //  squared centre displacement, in one pass
@@ -308,7 +311,6 @@ private:
     //- The chains of the contacts cs, sorted, each once
     void chainsOf(const std::vector<Contact>& cs, std::vector<int>& out) const;
     double detectionGap(double h, double vMax) const;
-    double maxPointSpeed() const;
     double maxWallSpeed() const;        // fastest point of a moving wall
 
     SystemParameters p_;
