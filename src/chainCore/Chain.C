@@ -31,6 +31,7 @@ Chain::Chain
     resize();
     mass_ = 0;
     for (const auto& s : seg_) mass_ += s.mass();
+    leverCoefficients();
 
     q_.assign(N, Quat::Identity());
     b_.assign(N, Vec3::Zero());
@@ -397,113 +398,127 @@ void Chain::solveMass(double* x) const
 }
 
 
+void Chain::leverCoefficients()
+{
+    // a_ij = centreLever(i, j) = alpha_ij t_j: L_j t_j (j < i), L_i t_i/2
+    // (j = i), none (j > i) from the first end, less a free chain's
+    // mass-centre lever b_j = L_j t_j (m_beyond_j + m_j/2)/m
+    const int N = nSegments();
+    const bool free = (root_ == RootCondition::free);
+    alpha_.assign(N*N, 0.0);
+    double beyond = mass_;
+    for (int j = 0; j < N; ++j)
+    {
+        const double mj = seg_[j].mass();
+        beyond -= mj;
+        const double b = free ? (beyond + 0.5*mj)/mass_ : 0.0;
+        for (int i = 0; i < N; ++i)
+        {
+            const double f = (j < i) ? 1.0 : (j == i) ? 0.5 : 0.0;
+            alpha_[i*N + j] = seg_[j].length*(f - b);
+        }
+    }
+    C_.assign(N*N, 0.0);
+    beta_.assign(N, 0.0);
+    for (int i = 0; i < N; ++i)
+    {
+        const double m = seg_[i].mass();
+        for (int j = 0; j < N; ++j)
+        {
+            const double aij = alpha_[i*N + j];
+            beta_[j] += m*aij;
+            for (int k = 0; k < N; ++k) C_[j*N + k] += m*aij*alpha_[i*N + k];
+        }
+    }
+}
+
+
 void Chain::updateMass()
 {
-    // M = sum_i m_i Gc_i^T Gc_i + rotational inertia, assembled block by
-    // block from the centre levers a_ij (Gc_i's rotation column j is
-    // -skew(a_ij)): M_wj,wk += m_i [(a_ij . a_ik) 1 - a_ik a_ij^T] and
-    // M_v,wk += -m_i skew(a_ik), no Jacobian formed
+    // M = sum_i m_i Gc_i^T Gc_i + rotational inertia. Gc_i's rotation
+    // column j is -skew(a_ij), a_ij = alpha_ij t_j, so the lever sums are
+    // constants times the axes: the rotation block (j, k) is
+    // C_jk [(t_j . t_k) 1 - t_k t_j^T] (in the plane C_jk t_j . t_k) and
+    // the translation-rotation block -beta_j skew(t_j) (zero up to
+    // rounding for a free chain's mass-centre base); no Jacobian formed
     const int N = nSegments();
     const int n = nDofs_;
-    const bool free = (root_ == RootCondition::free);
     // assembled into L_ and factored there in place (the factor of a
     // column is taken from the column's own entries only)
     double* M = L_.data();
     std::fill(M, M + n*n, 0.0);
     for (int k = 0; k < nT_; ++k) M[k + n*k] = mass_;
-    // the dimension (rotation components) fixed at compile time
-    auto assemble = [&](auto rotations)
+    const double* C = C_.data();
+    if (nR_ == 1)
     {
-        constexpr int NR = decltype(rotations)::value;
-        Vec3 a[maxLevers_];
-        for (int i = 0; i < N; ++i)
+        for (int j = 0; j < N; ++j)
         {
-            const double m = seg_[i].mass();
-            const int jEnd = free ? N : i + 1;
-            const double It = seg_[i].inertiaTransverse();
-            const int ci = rotCol(i);
-            if (NR == 1)
+            const int cj = rotCol(j);
+            M[cj + n*cj] += seg_[j].inertiaTransverse();
+            if (nT_ == 2)
             {
-                M[ci + n*ci] += It;
+                const double by = beta_[j]*t_[j].y(), bx = beta_[j]*t_[j].x();
+                M[0 + n*cj] -= by; M[cj + n*0] -= by;
+                M[1 + n*cj] += bx; M[cj + n*1] += bx;
             }
-            else
+            for (int k = 0; k < N; ++k)
             {
-                const double Ia = seg_[i].inertiaAxial();
+                M[cj + n*rotCol(k)] += C[j*N + k]*t_[j].dot(t_[k]);
+            }
+        }
+    }
+    else
+    {
+        for (int j = 0; j < N; ++j)
+        {
+            const int cj = rotCol(j);
+            const Vec3& tj = t_[j];
+            const double It = seg_[j].inertiaTransverse();
+            const double Ia = seg_[j].inertiaAxial();
+            for (int r = 0; r < 3; ++r)
+            {
+                for (int s = 0; s < 3; ++s)
+                {
+                    M[cj + r + n*(cj + s)] += (Ia - It)*tj(r)*tj(s) + ((r == s) ? It : 0.0);
+                }
+            }
+            if (nT_ == 3)
+            {
+                const Vec3 ma = beta_[j]*tj;
+                // -skew(ma) at (v, w_j) and its transpose at (w_j, v)
+                const double S[3][3] =
+                    {{0, ma.z(), -ma.y()}, {-ma.z(), 0, ma.x()}, {ma.y(), -ma.x(), 0}};
                 for (int r = 0; r < 3; ++r)
                 {
                     for (int s = 0; s < 3; ++s)
                     {
-                        M[ci + r + n*(ci + s)] +=
-                            (Ia - It)*t_[i](r)*t_[i](s) + ((r == s) ? It : 0.0);
+                        M[r + n*(cj + s)] += S[r][s];
+                        M[cj + s + n*r] += S[r][s];
                     }
                 }
             }
-            for (int j0 = 0; j0 < jEnd; j0 += maxLevers_)
+            for (int k = 0; k < N; ++k)
             {
-                // levers in blocks (any number of segments; one block for
-                // chains of up to maxLevers_ segments)
-                const int j1 = std::min(jEnd, j0 + maxLevers_);
-                for (int j = j0; j < j1; ++j) a[j - j0] = centreLever(i, j);
-                for (int j = j0; j < j1; ++j)
+                const double c = C[j*N + k];
+                const Vec3& tk = t_[k];
+                const double d = c*tj.dot(tk);
+                const int ck = rotCol(k);
+                for (int r = 0; r < 3; ++r)
                 {
-                    const Vec3& aj = a[j - j0];
-                    const int cj = rotCol(j);
-                    // translation-rotation coupling (vanishes in sum for a free
-                    // chain's mass-centre base, kept for its rounding)
-                    if (nT_ == 2)
+                    for (int s = 0; s < 3; ++s)
                     {
-                        M[0 + n*cj] -= m*aj.y(); M[cj + n*0] -= m*aj.y();
-                        M[1 + n*cj] += m*aj.x(); M[cj + n*1] += m*aj.x();
-                    }
-                    else if (nT_ == 3)
-                    {
-                        const Vec3 ma = m*aj;
-                        // -skew(ma) at (v, w_j) and its transpose at (w_j, v)
-                        const double S[3][3] =
-                            {{0, ma.z(), -ma.y()}, {-ma.z(), 0, ma.x()}, {ma.y(), -ma.x(), 0}};
-                        for (int r = 0; r < 3; ++r)
-                        {
-                            for (int s = 0; s < 3; ++s)
-                            {
-                                M[r + n*(cj + s)] += S[r][s];
-                                M[cj + s + n*r] += S[r][s];
-                            }
-                        }
-                    }
-                    for (int k = 0; k < jEnd; ++k)
-                    {
-                        const Vec3 ak = (k >= j0 && k < j1) ? a[k - j0] : centreLever(i, k);
-                        const int ck = rotCol(k);
-                        const double d = m*aj.dot(ak);
-                        if (NR == 1)
-                        {
-                            M[cj + n*ck] += d;
-                        }
-                        else
-                        {
-                            // block (j, k): m [(a_j . a_k) 1 - a_k a_j^T]
-                            for (int r = 0; r < 3; ++r)
-                            {
-                                for (int s = 0; s < 3; ++s)
-                                {
-                                    M[cj + r + n*(ck + s)] +=
-                                        ((r == s) ? d : 0.0) - m*ak(r)*aj(s);
-                                }
-                            }
-                        }
+                        M[cj + r + n*(ck + s)] += ((r == s) ? d : 0.0) - c*tk(r)*tj(s);
                     }
                 }
             }
         }
-    };
-    if (nR_ == 1) assemble(std::integral_constant<int, 1>());
-    else assemble(std::integral_constant<int, 3>());
+    }
     choleskyFactor(M, M, n);
     minvValid_ = false;
 }
 
 
-void Chain::addSpringTorques(std::vector<Vec3>& T) const
+void Chain::addSpringTorques(Vec3* T) const
 {
     auto bend = [this](const Vec3& ta, const Vec3& tb, Vec3& axis) -> double
     {
@@ -558,71 +573,64 @@ void Chain::computeAcceleration(const Vec3& g)
 
 void Chain::recomputeAcceleration(const Vec3& g)
 {
+    // Q = sum_i Gc_i^T F_i + torques, F_i = Fext_i + Fcon_i + m_i (g - ab_i)
+    // with the centripetal acceleration ab_i = sum_k alpha_ik c_k of the
+    // centre, c_k = w_k x (w_k x t_k) (in the plane -w_k^2 t_k): on the
+    // translation sum_i F_i, on rotation j a_ij x F_i summed,
+    // t_j x (sum_i alpha_ij (Fext_i + Fcon_i) + beta_j g - sum_k C_jk c_k)
     const int N = nSegments();
-    thread_local std::vector<Vec3> T;
-    T.resize(N);
+    // per-segment scratch on the stack for chains of up to maxLevers_
+    // segments (no allocation, no thread-local lookup), else on the heap
+    Vec3 buf[3*maxLevers_];
+    std::vector<Vec3> heap;
+    Vec3* T = buf;
+    if (N > maxLevers_)
+    {
+        heap.resize(3*N);
+        T = heap.data();
+    }
+    Vec3* cen = T + N;
+    Vec3* Fl = T + 2*N;
     for (int i = 0; i < N; ++i) T[i] = Text_[i] + Tcon_[i];
     addSpringTorques(T);
 
     // the generalized forces Q are summed into a_, then solved in place
     a_.setZero();
-    const bool free = (root_ == RootCondition::free);
-    thread_local std::vector<Vec3> w;
-    w.resize(N);
-    for (int j = 0; j < N; ++j) w[j] = omegaOf(j);
     double* Q = a_.data();
-    auto sum = [&](auto rotations)
+    Vec3 Fsum = mass_*g;
+    for (int k = 0; k < N; ++k)
     {
-        constexpr int NR = decltype(rotations)::value;
+        const Vec3 w = omegaOf(k);
+        if (nR_ == 1) cen[k] = -(w.z()*w.z())*t_[k];
+        else cen[k] = w.cross(w.cross(t_[k]));
+        Fl[k] = Fext_[k] + Fcon_[k];
+        Fsum += Fl[k] - beta_[k]*cen[k];
+    }
+    for (int k = 0; k < nT_; ++k) Q[k] += Fsum(k);
+    const double* A = alpha_.data();
+    const double* C = C_.data();
+    for (int j = 0; j < N; ++j)
+    {
+        Vec3 F = beta_[j]*g;
         for (int i = 0; i < N; ++i)
         {
-            const double m = seg_[i].mass();
-            const int jEnd = free ? N : i + 1;
-            // centripetal part of the centre's acceleration: the levers rotate
-            // with their own segment
-            Vec3 ab = Vec3::Zero();
-            for (int j = 0; j < jEnd; ++j)
-            {
-                // in the plane w x (w x a) = -w_z^2 a
-                if (NR == 1) ab -= (w[j].z()*w[j].z())*centreLever(i, j);
-                else ab += w[j].cross(w[j].cross(centreLever(i, j)));
-            }
-            Vec3 F = Fext_[i] + Fcon_[i] + m*(g - ab);
-            if (dim_ == Dimension::two) F.z() = 0;
-
-            // Gc_i^T F: the force itself on the translation and a_ij x F on
-            // rotation j
-            for (int k = 0; k < nT_; ++k) Q[k] += F(k);
-            for (int j = 0; j < jEnd; ++j)
-            {
-                const Vec3 a = centreLever(i, j);
-                const int cj = rotCol(j);
-                if (NR == 1)
-                {
-                    Q[cj] += a.x()*F.y() - a.y()*F.x();
-                }
-                else
-                {
-                    const Vec3 aF = a.cross(F);
-                    Q[cj] += aF.x(); Q[cj + 1] += aF.y(); Q[cj + 2] += aF.z();
-                }
-            }
-
-            if (NR == 1)
-            {
-                Q[rotCol(i)] += T[i].z();
-            }
-            else
-            {
-                const double It = seg_[i].inertiaTransverse();
-                const double Ia = seg_[i].inertiaAxial();
-                const Vec3 Iw = It*w[i] + (Ia - It)*t_[i].dot(w[i])*t_[i];
-                a_.segment<3>(rotCol(i)) += T[i] - w[i].cross(Iw);
-            }
+            F += A[i*N + j]*Fl[i] - C[j*N + i]*cen[i];
         }
-    };
-    if (nR_ == 1) sum(std::integral_constant<int, 1>());
-    else sum(std::integral_constant<int, 3>());
+        const Vec3& t = t_[j];
+        const int cj = rotCol(j);
+        if (nR_ == 1)
+        {
+            Q[cj] += t.x()*F.y() - t.y()*F.x() + T[j].z();
+        }
+        else
+        {
+            const Vec3 w = omegaOf(j);
+            const double It = seg_[j].inertiaTransverse();
+            const double Ia = seg_[j].inertiaAxial();
+            const Vec3 Iw = It*w + (Ia - It)*t.dot(w)*t;
+            a_.segment<3>(cj) += t.cross(F) + T[j] - w.cross(Iw);
+        }
+    }
     solveMass(a_.data());
 }
 
@@ -755,12 +763,33 @@ double Chain::maxPointSpeed() const
     const bool free = (root_ == RootCondition::free);
     const Vec3 vb = v0();
     double v = 0;
+    // the centre of segment i moves at v_b + sum_j alpha_ij w_j x t_j
+    Vec3 wt[maxLevers_];
+    Vec3 w[maxLevers_];
+    if (N > maxLevers_)
+    {
+        for (int i = 0; i < N; ++i)
+        {
+            Vec3 vc = vb;
+            const int jEnd = free ? N : i + 1;
+            for (int j = 0; j < jEnd; ++j) vc += omegaOf(j).cross(centreLever(i, j));
+            const double vi = vc.norm() + omegaOf(i).norm()*0.5*seg_[i].length;
+            if (!std::isfinite(vi)) return vi;
+            v = std::max(v, vi);
+        }
+        return v;
+    }
+    for (int j = 0; j < N; ++j)
+    {
+        w[j] = omegaOf(j);
+        wt[j] = w[j].cross(t_[j]);
+    }
+    const double* A = alpha_.data();
     for (int i = 0; i < N; ++i)
     {
         Vec3 vc = vb;
-        const int jEnd = free ? N : i + 1;
-        for (int j = 0; j < jEnd; ++j) vc += omegaOf(j).cross(centreLever(i, j));
-        const double vi = vc.norm() + omegaOf(i).norm()*0.5*seg_[i].length;
+        for (int j = 0; j < N; ++j) vc += A[i*N + j]*wt[j];
+        const double vi = vc.norm() + w[i].norm()*0.5*seg_[i].length;
         if (!std::isfinite(vi)) return vi;
         v = std::max(v, vi);
     }

@@ -235,13 +235,20 @@ private:
         if (j == i) return 0.5*seg_[i].length*t_[i] - b_[i];
         return -b_[j];
     }
+    //- Every centre lever is a fixed multiple of its segment's axis,
+    //  a_ij = alpha_ij t_j (alpha depends on the segments' lengths and
+    //  masses only), so the mass matrix's lever sums reduce to constants:
+    //  C_jk = sum_i m_i alpha_ij alpha_ik and beta_j = sum_i m_i alpha_ij,
+    //  set once per chain (row-major N x N; N for beta)
+    void leverCoefficients();
     //- x <- M^-1 x with the current factor (nDofs numbers)
     void solveMass(double* x) const;
-    //- Levers kept on the stack per block in the mass assembly
+    //- Chains of up to this many segments keep their per-segment scratch
+    //  (speeds, forces) on the stack
     static constexpr int maxLevers_ = 8;
     Vec3 omegaOf(int j) const { return omegaFromSpeeds(u_, j); }
     Vec3 omegaFromSpeeds(const VecX& u, int j) const;
-    void addSpringTorques(std::vector<Vec3>& T) const;
+    void addSpringTorques(Vec3* T) const;
 
     Dimension dim_;
     RootCondition root_;
@@ -271,6 +278,9 @@ private:
 
     // loads
     std::vector<Vec3> Fext_, Text_, Fcon_, Tcon_;
+
+    // lever coefficients (leverCoefficients)
+    std::vector<double> alpha_, C_, beta_;
 };
 
 } // namespace chainCore

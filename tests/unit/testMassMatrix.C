@@ -1,0 +1,120 @@
+// The mass matrix and the generalized forces against the segments
+// themselves: the chain's kinetic energy 1/2 u^T M u equals the sum over
+// its segments of 1/2 m v_c^2 + 1/2 w^T I w (the centre velocities from the
+// point-velocity levers, a separate code path from the mass assembly), and
+// a free chain in free flight (no gravity, no springs) keeps its linear
+// momentum, its angular momentum and its energy (the centripetal and
+// gyroscopic terms of the generalized forces do no work and exert no net
+// torque). Any number of segments, 2D and 3D, every root condition and the
+// rigid limit.
+
+#include "TestHelpers.H"
+#include <random>
+
+using namespace testing_chain;
+
+namespace
+{
+
+// a chain of N segments of random lengths and diameters, bent at random,
+// with random generalized speeds
+Chain randomChain(Dimension dim, int N, RootCondition root, bool rigid, std::mt19937& rng)
+{
+    std::uniform_real_distribution<double> U(-1, 1);
+    std::vector<SegmentProperties> segs;
+    for (int i = 0; i < N; ++i) segs.push_back(rod(0.005*(1.5 + U(rng)), 4e-4*(1.5 + U(rng)), 1000));
+    Chain c(dim, segs, root);
+    c.setRigid(rigid);
+    std::vector<Vec3> axes;
+    for (int i = 0; i < N; ++i)
+    {
+        Vec3 a(1 + 0.5*U(rng), U(rng), (dim == Dimension::three) ? U(rng) : 0.0);
+        axes.push_back(a.normalized());
+    }
+    c.setAxes(Vec3(U(rng), U(rng), 0)*0.01, axes);
+    VecX u(c.nDofs());
+    for (int k = 0; k < u.size(); ++k) u(k) = (k < c.nTranslationDofs()) ? U(rng) : 100*U(rng);
+    c.setSpeeds(u);
+    c.updateMass();
+    return c;
+}
+
+double segmentsKineticEnergy(const Chain& c)
+{
+    double E = 0;
+    for (int i = 0; i < c.nSegments(); ++i)
+    {
+        const SegmentProperties& s = c.segment(i);
+        const Vec3 v = c.velocity(i), w = c.omega(i), t = c.axis(i);
+        const double wa = w.dot(t);
+        E += 0.5*s.mass()*v.squaredNorm()
+           + 0.5*(s.inertiaAxial()*wa*wa + s.inertiaTransverse()*(w.squaredNorm() - wa*wa));
+    }
+    return E;
+}
+
+} // namespace
+
+
+TEST(MassMatrix, KineticEnergyIsTheSumOverSegments)
+{
+    std::mt19937 rng(7);
+    int n = 0;
+    for (const Dimension dim : {Dimension::two, Dimension::three})
+    for (const int N : {1, 2, 3, 5, 9, 12})
+    for (const RootCondition root : {RootCondition::free, RootCondition::pinned, RootCondition::clamped})
+    for (const bool rigid : {false, true})
+    {
+        const Chain c = randomChain(dim, N, root, rigid, rng);
+        const double E = segmentsKineticEnergy(c);
+        ASSERT_GT(E, 0);
+        EXPECT_NEAR(c.kineticEnergy(), E, 1e-12*E)
+            << "dim " << int(dim) << ", N " << N << ", root " << int(root) << ", rigid " << rigid;
+        // the fastest point: |v_centre| + |w| L/2 over the segments
+        double vMax = 0;
+        for (int i = 0; i < c.nSegments(); ++i)
+        {
+            vMax = std::max(vMax, c.velocity(i).norm() + c.omega(i).norm()*0.5*c.segment(i).length);
+        }
+        EXPECT_NEAR(c.maxPointSpeed(), vMax, 1e-12*vMax);
+        ++n;
+    }
+    EXPECT_EQ(n, 72);
+}
+
+
+TEST(MassMatrix, FreeFlightKeepsMomentumAndEnergy)
+{
+    // a bent chain tumbling in free flight over 2000 steps of 1e-5 s (a few
+    // turns of its fastest segment); the integrator's energy error is
+    // O(h^2) per unit time, momenta are kept to rounding
+    std::mt19937 rng(11);
+    for (const Dimension dim : {Dimension::two, Dimension::three})
+    for (const int N : {3, 9})
+    {
+        SystemParameters p;
+        p.dim = dim;
+        p.gravity = Vec3::Zero();
+        p.maxStep = 1e-5;
+        ChainSystem sys(p);
+        Chain c = randomChain(dim, N, RootCondition::free, false, rng);
+        VecX u = c.speeds();
+        u *= 0.2;       // fastest segment at some 20 rad/s
+        c.setSpeeds(u);
+        sys.addChain(c);
+        sys.update();
+        const Chain& s = sys.chains()[0];
+        const Vec3 P0 = s.linearMomentum();
+        const Vec3 L0 = s.angularMomentum(s.massCentre());
+        const double E0 = s.kineticEnergy();
+        for (int k = 0; k < 2000; ++k) sys.step(p.maxStep);
+        const Chain& e = sys.chains()[0];
+        const double scaleL = L0.norm();
+        EXPECT_LT((e.linearMomentum() - P0).norm(), 1e-12*std::max(P0.norm(), 1e-30))
+            << "dim " << int(dim) << ", N " << N;
+        EXPECT_LT((e.angularMomentum(e.massCentre()) - L0).norm(), 1e-6*scaleL)
+            << "dim " << int(dim) << ", N " << N;
+        EXPECT_NEAR(e.kineticEnergy(), E0, 1e-5*E0) << "dim " << int(dim) << ", N " << N;
+        EXPECT_LT(sys.maxJointError(), 1e-9);
+    }
+}
