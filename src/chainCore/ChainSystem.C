@@ -1572,15 +1572,20 @@ double ChainSystem::stepToImpact(double h)
 
 void ChainSystem::step(double h)
 {
+    // the sub-steps are taken from what is left of h, not from the clock:
+    // (t + h) - t differs from h in its last bits by the value of t, so a
+    // run restarted from a written time (whose t is rounded differently)
+    // would take other sub-steps
     const double tn = t_ + h;
     cutsLeft_ = p_.maxImpactCuts;
     stats_.nImpacts = 0;
     stats_.iterations = 0;
     stats_.nSubsteps = 0;
     stats_.shortened = false;
-    while (tn - t_ > 1e-12*h)
+    double left = h;
+    while (left > 1e-12*h)
     {
-        substep(tn - t_);
+        left -= substep(left);
     }
     t_ = tn;
     vDetect_ = 0;
@@ -1591,12 +1596,14 @@ void ChainSystem::advance(double dt)
 {
     dirty_ = true;                       // loads may have changed
     const double tEnd = t_ + dt;
-    while (tEnd - t_ > 1e-12*dt)
+    double left = dt;                    // durations, not clock times (step)
+    while (left > 1e-12*dt)
     {
-        double h = std::min(stableTimeStep(), tEnd - t_);
+        double h = std::min(stableTimeStep(), left);
         // do not leave a sliver for the last step
-        if (tEnd - t_ - h < 0.01*h) h = tEnd - t_;
+        if (left - h < 0.01*h) h = left;
         step(h);
+        left -= h;
     }
     t_ = tEnd;
 }

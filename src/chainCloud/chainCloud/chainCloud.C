@@ -1465,8 +1465,12 @@ void Foam::chainCloud::evolve()
         // advance, gathering statistics per sub-step; in parallel every
         // processor takes the same sub-steps (the smallest stable one) and
         // the ghosts start each from their owners' state
+        // the sub-steps from what is left of the step, never from the
+        // clock (t0 + dt - t is rounded by the value of t: a run restarted
+        // from a written time would take other sub-steps)
         const scalar tEnd = t0 + dt;
-        while (tEnd - system_.time() > 1e-12*dt)
+        scalar left = dt;
+        while (left > 1e-12*dt)
         {
             if (halo_.valid())
             {
@@ -1476,13 +1480,12 @@ void Foam::chainCloud::evolve()
                 halo_->refresh(system_);
             }
             const scalar hStable = system_.stableTimeStep();
-            scalar h = min(hStable, tEnd - system_.time());
+            scalar h = min(hStable, left);
             if (forces_.size()) h = min(h, 0.5*tauForces_);
             if (parallel) reduce(h, minOp<scalar>());
-            if (tEnd - system_.time() - h < 0.01*h) h = tEnd - system_.time();
+            if (left - h < 0.01*h) h = left;
             // the step must be taken in at most maxSubSteps: a step too
             // large for the stiffness (or a non-finite chain) stops here
-            const scalar left = tEnd - system_.time();
             if
             (
                 !(h > 1e-9*dt)
@@ -1508,6 +1511,7 @@ void Foam::chainCloud::evolve()
             }
             const scalar tc0 = clock.elapsedTime();
             system_.step(h);
+            left -= h;
             coreTime_ += clock.elapsedTime() - tc0;
             const StepStatistics& s = system_.statistics();
             nIterations_ += s.iterations;
