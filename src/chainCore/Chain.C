@@ -4,10 +4,39 @@
 
 #include "Chain.H"
 #include <cmath>
-#include <type_traits>
 
 namespace chainCore
 {
+
+namespace
+{
+
+// Per-segment scratch vectors: on the stack for chains of up to Small
+// segments (no allocation, no thread-local lookup), else on the heap
+template<int Small>
+class SegmentScratch
+{
+    Vec3 buf_[Small];
+    std::vector<Vec3> heap_;
+    Vec3* p_;
+
+public:
+
+    explicit SegmentScratch(int n)
+    :
+        p_(buf_)
+    {
+        if (n > Small)
+        {
+            heap_.resize(n);
+            p_ = heap_.data();
+        }
+    }
+
+    Vec3* data() { return p_; }
+};
+
+} // namespace
 
 Chain::Chain
 (
@@ -400,7 +429,8 @@ void Chain::solveMass(double* x) const
 
 void Chain::leverCoefficients()
 {
-    // a_ij = centreLever(i, j) = alpha_ij t_j: L_j t_j (j < i), L_i t_i/2
+    // the centre lever of omega_j in segment i's centre velocity is
+    // a_ij = alpha_ij t_j: L_j t_j (j < i), L_i t_i/2
     // (j = i), none (j > i) from the first end, less a free chain's
     // mass-centre lever b_j = L_j t_j (m_beyond_j + m_j/2)/m
     const int N = nSegments();
@@ -579,16 +609,8 @@ void Chain::recomputeAcceleration(const Vec3& g)
     // translation sum_i F_i, on rotation j a_ij x F_i summed,
     // t_j x (sum_i alpha_ij (Fext_i + Fcon_i) + beta_j g - sum_k C_jk c_k)
     const int N = nSegments();
-    // per-segment scratch on the stack for chains of up to maxLevers_
-    // segments (no allocation, no thread-local lookup), else on the heap
-    Vec3 buf[3*maxLevers_];
-    std::vector<Vec3> heap;
-    Vec3* T = buf;
-    if (N > maxLevers_)
-    {
-        heap.resize(3*N);
-        T = heap.data();
-    }
+    SegmentScratch<3*maxLevers_> scratch(3*N);
+    Vec3* T = scratch.data();
     Vec3* cen = T + N;
     Vec3* Fl = T + 2*N;
     for (int i = 0; i < N; ++i) T[i] = Text_[i] + Tcon_[i];
@@ -759,32 +781,19 @@ namespace
 
 double Chain::maxPointSpeed() const
 {
-    const int N = nSegments();
-    const bool free = (root_ == RootCondition::free);
-    const Vec3 vb = v0();
-    double v = 0;
     // the centre of segment i moves at v_b + sum_j alpha_ij w_j x t_j
-    Vec3 wt[maxLevers_];
-    Vec3 w[maxLevers_];
-    if (N > maxLevers_)
-    {
-        for (int i = 0; i < N; ++i)
-        {
-            Vec3 vc = vb;
-            const int jEnd = free ? N : i + 1;
-            for (int j = 0; j < jEnd; ++j) vc += omegaOf(j).cross(centreLever(i, j));
-            const double vi = vc.norm() + omegaOf(i).norm()*0.5*seg_[i].length;
-            if (!std::isfinite(vi)) return vi;
-            v = std::max(v, vi);
-        }
-        return v;
-    }
+    const int N = nSegments();
+    const Vec3 vb = v0();
+    SegmentScratch<2*maxLevers_> scratch(2*N);
+    Vec3* w = scratch.data();
+    Vec3* wt = w + N;
     for (int j = 0; j < N; ++j)
     {
         w[j] = omegaOf(j);
         wt[j] = w[j].cross(t_[j]);
     }
     const double* A = alpha_.data();
+    double v = 0;
     for (int i = 0; i < N; ++i)
     {
         Vec3 vc = vb;

@@ -228,13 +228,6 @@ private:
     int rotCol(int j) const { return nT_ + (rigid_ ? 0 : nR_*j); }
     //- Lever of omega_j in the velocity of point p on segment i
     Vec3 lever(int i, int j, const Vec3& p) const;
-    //- Lever of omega_j in the velocity of segment i's centre
-    Vec3 centreLever(int i, int j) const
-    {
-        if (j < i) return seg_[j].length*t_[j] - b_[j];
-        if (j == i) return 0.5*seg_[i].length*t_[i] - b_[i];
-        return -b_[j];
-    }
     //- Every centre lever is a fixed multiple of its segment's axis,
     //  a_ij = alpha_ij t_j (alpha depends on the segments' lengths and
     //  masses only), so the mass matrix's lever sums reduce to constants:
@@ -244,7 +237,7 @@ private:
     //- x <- M^-1 x with the current factor (nDofs numbers)
     void solveMass(double* x) const;
     //- Chains of up to this many segments keep their per-segment scratch
-    //  (speeds, forces) on the stack
+    //  (speeds, forces) on the stack (Chain.C: SegmentScratch)
     static constexpr int maxLevers_ = 8;
     Vec3 omegaOf(int j) const { return omegaFromSpeeds(u_, j); }
     Vec3 omegaFromSpeeds(const VecX& u, int j) const;
