@@ -48,6 +48,33 @@ void BroadPhase::build(const std::vector<Vec3>& x, double h, Dimension dim)
 }
 
 
+void BroadPhase::build
+(
+    const std::vector<Vec3>& x, double h, Dimension dim,
+    const std::vector<double>& reach, const std::vector<uint32_t>& tag
+)
+{
+    if (reach.size() != x.size() || tag.size() != x.size())
+    {
+        throw InputError("broad phase: one reach and one tag per item needed");
+    }
+    build(x, h, dim);
+    const size_t n = x.size();
+    slotX_.resize(n);
+    slotReach_.resize(n);
+    slotTag_.resize(n);
+    slotCell_.resize(n);
+    for (size_t s = 0; s < n; ++s)
+    {
+        const uint32_t i = item_[s];
+        slotX_[s] = x[i];
+        slotReach_[s] = reach[i];
+        slotTag_[s] = tag[i];
+        slotCell_[s] = itemCell_[i];
+    }
+}
+
+
 void BroadPhase::buildFaces
 (
     const std::vector<Vec3>& lo, const std::vector<Vec3>& hi

@@ -39,6 +39,22 @@ public:
     template<class F>
     void forEachPair(F&& f) const;
 
+    //- The same sort with a reach r and a tag per item, kept with the
+    //  positions in cell order for forEachNear
+    void build
+    (
+        const std::vector<Vec3>& x, double h, Dimension dim,
+        const std::vector<double>& reach, const std::vector<uint32_t>& tag
+    );
+
+    //- Call f(i, j, tag_i, tag_j) once for every i < j in neighbouring
+    //  cells with |x_i - x_j| <= r_i + r_j + gap (build with reaches).
+    //  Positions, reaches and tags are read in cell order, so the search
+    //  streams through memory whatever the order of the items (the pairs
+    //  forEachPair would give and a distance test keep)
+    template<class F>
+    void forEachNear(double gap, F&& f) const;
+
     //- Insert faces given by their bounds into the face grid (same h)
     void buildFaces(const std::vector<Vec3>& lo, const std::vector<Vec3>& hi);
 
@@ -71,6 +87,11 @@ private:
     size_t mask_ = 0;
     std::vector<uint32_t> start_, item_, itemBucket_;
     std::vector<Cell> itemCell_;
+    // by slot (build with reaches): position, reach, tag, cell
+    std::vector<Vec3> slotX_;
+    std::vector<double> slotReach_;
+    std::vector<uint32_t> slotTag_;
+    std::vector<Cell> slotCell_;
 
     size_t fmask_ = 0;
     std::vector<uint32_t> fstart_, fitem_, fbig_;
@@ -103,6 +124,41 @@ void BroadPhase::forEachPair(F&& f) const
             {
                 const uint32_t j = item_[k];
                 if (j > i) f(uint32_t(i), j);
+            }
+        }
+    }
+}
+
+
+template<class F>
+void BroadPhase::forEachNear(double gap, F&& f) const
+{
+    const int nz = (dim_ == Dimension::two) ? 0 : 1;
+    const size_t n = item_.size();
+    size_t seen[27];
+    for (size_t slot = 0; slot < n; ++slot)
+    {
+        const uint32_t i = item_[slot];
+        const Cell c = slotCell_[slot];
+        const Vec3 xi = slotX_[slot];
+        const double ri = slotReach_[slot];
+        const uint32_t ti = slotTag_[slot];
+        int nseen = 0;
+        for (long dz = -nz; dz <= nz; ++dz)
+        for (long dy = -1; dy <= 1; ++dy)
+        for (long dx = -1; dx <= 1; ++dx)
+        {
+            const size_t b = bucket(c.ix + dx, c.iy + dy, c.iz + dz, mask_);
+            bool dup = false;
+            for (int k = 0; k < nseen; ++k) if (seen[k] == b) { dup = true; break; }
+            if (dup) continue;
+            seen[nseen++] = b;
+            for (uint32_t k = start_[b]; k < start_[b + 1]; ++k)
+            {
+                const uint32_t j = item_[k];
+                if (j <= i) continue;
+                const double r = ri + slotReach_[k] + gap;
+                if ((xi - slotX_[k]).squaredNorm() <= r*r) f(i, j, ti, slotTag_[k]);
             }
         }
     }

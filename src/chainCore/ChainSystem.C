@@ -202,6 +202,7 @@ void ChainSystem::indexSegments()
 {
     owner_.clear();
     segReach_.clear();
+    segChain_.clear();
     chainFirst_.clear();
     maxExtent_ = 0;
     minDiameter_ = std::numeric_limits<double>::max();
@@ -213,6 +214,7 @@ void ChainSystem::indexSegments()
         for (int s = 0; s < chains_[c].nSegments(); ++s)
         {
             owner_.emplace_back(int(c), s);
+            segChain_.push_back(uint32_t(c));
             const SegmentProperties& sp = chains_[c].segment(s);
             segReach_.push_back(0.5*sp.length + sp.radius());
             maxExtent_ = std::max(maxExtent_, sp.length + sp.diameter);
@@ -229,6 +231,10 @@ void ChainSystem::indexSegments()
     if (cell != cellSize_) facesDirty_ = true;
     cellSize_ = cell;
     centres_.resize(owner_.size());
+    segWork_.assign(owner_.size(), 0.0);
+    chainSpeed_.assign(chains_.size(), 0.0);
+    chainD2_.assign(chains_.size(), 0.0);
+    scanValid_ = false;
     candValid_ = false;             // the candidates name segments by index
 }
 
@@ -368,18 +374,34 @@ double ChainSystem::centreDisplacement2() const
 }
 
 
-double ChainSystem::scanChains(double& d2) const
+double ChainSystem::scanChains(double& d2, double kick)
 {
     // fastestChain's speed (finite chains) and centreDisplacement2() in one
-    // pass over the chains' memory
+    // pass over the chains' memory, each chain then kicked by kick times
+    // its acceleration (0: none): one pass instead of two
     double v = 0;
     d2 = 0;
     size_t k = 0;
-    for (const Chain& ch : chains_)
+    for (Chain& ch : chains_)
     {
         const double vi = ch.maxPointSpeed();
         if (std::isfinite(vi) && vi > v) v = vi;
         if (candValid_) d2 = std::max(d2, displacement2(ch, k));
+        if (kick != 0) ch.speedsRef() += kick*ch.acceleration();
+    }
+    return v;
+}
+
+
+double ChainSystem::scannedMax(double& d2) const
+{
+    double v = 0;
+    d2 = 0;
+    for (size_t k = 0; k < chainSpeed_.size(); ++k)
+    {
+        const double vi = chainSpeed_[k];
+        if (std::isfinite(vi) && vi > v) v = vi;
+        if (candValid_) d2 = std::max(d2, chainD2_[k]);
     }
     return v;
 }
@@ -442,7 +464,23 @@ void ChainSystem::searchCandidates(double maxGap)
         items = &allCentres_;
     }
     const uint32_t nReal = uint32_t(centres_.size());
-    grid_.build(*items, cellSize_, p_.dim);
+    // each item's reach (half length + radius) and chain, images' those of
+    // their segments
+    const std::vector<double>* reach = &segReach_;
+    const std::vector<uint32_t>* tag = &segChain_;
+    if (!images_.empty())
+    {
+        itemReach_ = segReach_;
+        itemTag_ = segChain_;
+        for (const auto& im : images_)
+        {
+            itemReach_.push_back(segReach_[im.first]);
+            itemTag_.push_back(segChain_[im.first]);
+        }
+        reach = &itemReach_;
+        tag = &itemTag_;
+    }
+    grid_.build(*items, cellSize_, p_.dim, *reach, *tag);
 
     bool moving = false;
     for (const Wall& w : walls_) moving = moving || w.moves();
@@ -466,39 +504,37 @@ void ChainSystem::searchCandidates(double maxGap)
         facesDirty_ = false;
     }
 
+    // pairs within reach (the broad phase tests the distance from its own
+    // cell-ordered copy of the centres); segment ids are consecutive along
+    // a chain, so two of one chain are neighbours when j = i + 1
     candidates_.clear();
-    grid_.forEachPair
+    const bool self = p_.selfContact;
+    grid_.forEachNear
     (
-        [&](uint32_t i, uint32_t j)
+        maxGap,
+        [&](uint32_t i, uint32_t j, uint32_t ti, uint32_t tj)
         {
+            if (i < nReal && j < nReal)
+            {
+                if (ti == tj && (!self || j - i <= 1)) return;
+                candidates_.push_back({i, j, 0});
+                return;
+            }
             // an image pair: segment a real, b (a segment's image) shifted
             int code = 0;
             uint32_t a = i, b = j;
             if (i >= nReal && j >= nReal) return;
             if (i >= nReal) std::swap(a, b);
-            if (b >= nReal)
-            {
-                // segment a against the image of segment k: the same
-                // physical pair as k against a's image (shift negated),
-                // which is listed too only when a has an image: keep both
-                // orientations in one canonical form, duplicates go below
-                const auto& im = images_[b - nReal];
-                code = im.second;
-                b = im.first;
-                if (b < a) { std::swap(a, b); code = -code; }
-            }
-            const auto& oi = owner_[a];
-            const auto& oj = owner_[b];
-            if (oi.first == oj.first)
-            {
-                if (code != 0) return;
-                if (!p_.selfContact || std::abs(oi.second - oj.second) <= 1) return;
-            }
-            const double reach = segReach_[a] + segReach_[b] + maxGap;
-            if (((*items)[i] - (*items)[j]).squaredNorm() <= reach*reach)
-            {
-                candidates_.push_back({a, b, code});
-            }
+            // segment a against the image of segment k: the same physical
+            // pair as k against a's image (shift negated), which is listed
+            // too only when a has an image: keep both orientations in one
+            // canonical form, duplicates go below
+            const auto& im = images_[b - nReal];
+            code = im.second;
+            b = im.first;
+            if (b < a) { std::swap(a, b); code = -code; }
+            if (segChain_[a] == segChain_[b]) return;
+            candidates_.push_back({a, b, code});
         }
     );
 
@@ -1080,6 +1116,14 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
         if (maxdv < p_.tolerance) { ++it; break; }
     }
     itMax = std::max(itMax, it);
+    // the island's work, its contacts times its sweeps, on their segments
+    stats_.contactSweeps += long(ni)*it;
+    for (size_t kk = 0; kk < ni; ++kk)
+    {
+        const Contact& c = cs[order_[b0 + kk]];
+        segWork_[size_t(chainFirst_[c.ca] + c.sa)] += it;
+        if (c.cb >= 0) segWork_[size_t(chainFirst_[c.cb] + c.sb)] += it;
+    }
     b0 = b1;
     }
 
@@ -1232,6 +1276,10 @@ void ChainSystem::chainsOf(const std::vector<Contact>& cs, std::vector<int>& out
 
 double ChainSystem::substep(double hMax)
 {
+    // the speeds and displacements the last sub-step left, if nothing has
+    // touched the chains since
+    const bool scanned = scanValid_ && !dirty_ && !indexDirty_;
+    scanValid_ = false;
     update();
     specApproach_.clear();
     double h = hMax;
@@ -1248,11 +1296,19 @@ double ChainSystem::substep(double hMax)
         return gap <= touch || (gap <= slop && vn > -vRest);
     };
     bool closureLeft = false;   // a contact closes within h and no cut was made
+    bool kicked = false;        // the kick was made with the scan
 
     if (impulsive && !chains_.empty())
     {
+        // the kick goes with the scan unless the step may yet be cut
         double d2;
-        const double vChains = scanChains(d2);
+        kicked = !(p_.exactImpactTiming && cutsLeft_ > 0);
+        const double vChains =
+            scanned ? scannedMax(d2) : scanChains(d2, kicked ? 0.5*h : 0.0);
+        if (scanned && kicked)
+        {
+            for (Chain& c : chains_) c.speedsRef() += 0.5*h*c.acceleration();
+        }
         vMaxStep_ = std::max(std::max(vChains, maxWallSpeed()), vDetect_);
         const double gapMax = detectionGap(h, vMaxStep_);
         findCandidates(gapMax, d2);
@@ -1314,8 +1370,11 @@ double ChainSystem::substep(double hMax)
         }
     }
 
-    // kick
-    for (Chain& c : chains_) c.speedsRef() += 0.5*h*c.acceleration();
+    // kick (a soft model's goes with the drift below)
+    if (impulsive && !kicked)
+    {
+        for (Chain& c : chains_) c.speedsRef() += 0.5*h*c.acceleration();
+    }
 
     bool pseudo = false;
     if (impulsive && !contacts_.empty())
@@ -1327,10 +1386,11 @@ double ChainSystem::substep(double hMax)
         // radius: those may close by their gap at most (speculative
         // contacts, inelastic), which prevents tunnelling.
         const double deep = 0.125*minDiameter_;
-        std::vector<Contact> active;
-        active.reserve(contacts_.size());
-        std::vector<double> approach;     // -v_n of a speculative impact, else 0
-        approach.reserve(contacts_.size());
+        // (scratch kept by the system: no allocation per sub-step)
+        std::vector<Contact>& active = activeScratch_;
+        active.clear();
+        std::vector<double>& approach = approachScratch_;   // -v_n of a speculative impact, else 0
+        approach.clear();
         for (Contact& c : contacts_)
         {
             c.lo = 0;
@@ -1361,7 +1421,8 @@ double ChainSystem::substep(double hMax)
         // Overlaps are removed by a split impulse: pseudo-velocities that
         // move the positions apart (at most recoverySpeed) in this drift
         // and are then forgotten, so they add no kinetic energy
-        std::vector<Contact> pen;
+        std::vector<Contact>& pen = penScratch_;
+        pen.clear();
         for (const Contact& c : active)
         {
             if (c.gap < -slop)
@@ -1412,7 +1473,11 @@ double ChainSystem::substep(double hMax)
     // warm in cache from its drift to its kick.
     if (!impulsive)
     {
-        for (Chain& c : chains_) c.drift(h);
+        for (Chain& c : chains_)
+        {
+            c.speedsRef() += 0.5*h*c.acceleration();
+            c.drift(h);
+        }
         softContactForces();
     }
     VecX& uHalf = uHalf_;
@@ -1439,6 +1504,13 @@ double ChainSystem::substep(double hMax)
         c.speedsRef() = uHalf + 0.5*h*c.acceleration();
         c.recomputeAcceleration(p_.gravity);
         c.speedsRef() = uHalf + 0.5*h*c.acceleration();
+        if (impulsive)
+        {
+            // the next sub-step's scan, while the chain is in cache
+            size_t first = size_t(chainFirst_[k]);
+            chainSpeed_[k] = c.maxPointSpeed();
+            chainD2_[k] = candValid_ ? displacement2(c, first) : 0.0;
+        }
     }
 
     if (impulsive && !chains_.empty())
@@ -1449,8 +1521,8 @@ double ChainSystem::substep(double hMax)
         // or closing into it within a hundredth of the step) need rows
         const double endGap = slop + 0.02*h*vMaxStep_ + touch;
         narrowPhase(std::min(endGap, detectionGap(h, vMaxStep_)), contacts_);
-        std::vector<Contact> touching;
-        touching.reserve(contacts_.size());
+        std::vector<Contact>& touching = touchScratch_;
+        touching.clear();
         for (Contact& c : contacts_) c.vn0 = 0;
         buildRows(contacts_);
         for (Contact& c : contacts_)
@@ -1526,8 +1598,13 @@ double ChainSystem::substep(double hMax)
         if (!contacts_.empty())
         {
             chainsOf(contacts_, pseudoChains_);
-            for (const int k : pseudoChains_) chains_[k].recomputeAcceleration(p_.gravity);
+            for (const int k : pseudoChains_)
+            {
+                chains_[k].recomputeAcceleration(p_.gravity);
+                chainSpeed_[k] = chains_[k].maxPointSpeed();
+            }
         }
+        scanValid_ = true;
 
         stats_.nImpacts += nImp;
         stats_.totalImpacts += nImp;
@@ -1564,6 +1641,7 @@ double ChainSystem::stepToImpact(double h)
     cutsLeft_ = std::max(p_.maxImpactCuts, 1);
     stats_.nImpacts = 0;
     stats_.iterations = 0;
+    stats_.contactSweeps = 0;
     stats_.nSubsteps = 0;
     stats_.shortened = false;
     return substep(h);
@@ -1580,6 +1658,7 @@ void ChainSystem::step(double h)
     cutsLeft_ = p_.maxImpactCuts;
     stats_.nImpacts = 0;
     stats_.iterations = 0;
+    stats_.contactSweeps = 0;
     stats_.nSubsteps = 0;
     stats_.shortened = false;
     double left = h;
@@ -1645,6 +1724,20 @@ std::vector<std::vector<int>> ChainSystem::contactCounts() const
         if (c.cb >= 0) ++n[c.cb][c.sb];
     }
     return n;
+}
+
+
+std::vector<std::vector<double>> ChainSystem::contactWork() const
+{
+    std::vector<std::vector<double>> w(chains_.size());
+    for (size_t k = 0; k < chains_.size(); ++k)
+    {
+        const int n = chains_[k].nSegments();
+        w[k].assign(n, 0.0);
+        if (segWork_.size() != owner_.size() || k >= chainFirst_.size()) continue;
+        for (int i = 0; i < n; ++i) w[k][i] = segWork_[size_t(chainFirst_[k] + i)];
+    }
+    return w;
 }
 
 

@@ -98,6 +98,7 @@ struct StepStatistics
     int nContacts = 0;          // touching contacts at the end of the step
     int nImpacts = 0;           // contacts that restituted
     int iterations = 0;         // PGS sweeps, all phases
+    long contactSweeps = 0;     // contact updates: contacts times sweeps
     int nSubsteps = 0;          // sub-steps (> 1: split at impact times)
     double maxOverlap = 0;      // deepest overlap at the end of the step [m]
     double h = 0;               // last sub-step
@@ -124,7 +125,7 @@ public:
 
     //- Replace the state of chain k by c (the same segments): keeps the
     //  contact memory, so warm starts and tangential springs carry on
-    void setChain(int k, const Chain& c) { chains_[k] = c; dirty_ = true; }
+    void setChain(int k, const Chain& c) { chains_[k] = c; dirty_ = true; scanValid_ = false; }
 
     //- Warm-start impulses and tangential springs, keyed by the global
     //  segment indices (chains in the order they were added); for restarts
@@ -164,7 +165,8 @@ public:
     //- Forget warm-start impulses and tangential springs
     void clearContactMemory();
 
-    std::vector<Chain>& chains() { return chains_; }
+    //- The chains (the non-const access counts as a change of their state)
+    std::vector<Chain>& chains() { scanValid_ = false; return chains_; }
     const std::vector<Chain>& chains() const { return chains_; }
     std::vector<Wall>& walls() { candValid_ = false; return walls_; }
     const SystemParameters& parameters() const { return p_; }
@@ -229,7 +231,7 @@ public:
     }
 
     //- Call after changing chains, walls or loads from outside
-    void markDirty() { dirty_ = true; }
+    void markDirty() { dirty_ = true; scanValid_ = false; }
     //- The next step detects contacts as if the fastest point moved at
     //  least at v (a parallel run gives every processor the speed of the
     //  fastest chain of all, so that each finds the contacts a serial run
@@ -249,6 +251,16 @@ public:
     //  soft models). The work of a step grows with them: what a
     //  fibre-weighted decomposition balances
     std::vector<std::vector<int>> contactCounts() const;
+
+    //- The impulse solver's work per segment since resetContactWork()
+    //  (or since the chains were added or replaced): work[chain][segment]
+    //  = the sweeps of every contact of the segment, summed over the steps
+    //  and the solver's passes (a pair counted for both segments). A
+    //  contact costs one update per sweep of its island, and an island
+    //  sweeps until it converges: a dense bed's contacts cost many times a
+    //  loose cluster's. What a work-weighted decomposition balances
+    std::vector<std::vector<double>> contactWork() const;
+    void resetContactWork() { std::fill(segWork_.begin(), segWork_.end(), 0.0); }
 
 
 private:
@@ -295,8 +307,12 @@ private:
     double displacement2(const Chain& ch, size_t& k) const;
     double centreDisplacement2() const;
     //- The fastest finite chain's speed and (candidates valid) the largest
-    //  squared centre displacement, in one pass
-    double scanChains(double& d2) const;
+    //  squared centre displacement, in one pass that also kicks every chain
+    //  by kick times its acceleration (kick 0: none)
+    double scanChains(double& d2, double kick);
+    //- The same from the speeds and displacements the last sub-step left
+    //  (chainSpeed_, chainD2_, valid while scanValid_)
+    double scannedMax(double& d2) const;
     void searchCandidates(double maxGap);
     void narrowPhase(double maxGap, std::vector<Contact>& out) const;
     void narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) const;
@@ -319,6 +335,10 @@ private:
     std::vector<Wall> walls_;
     std::vector<std::pair<int, int>> owner_;    // global segment -> (chain, seg)
     std::vector<double> segReach_;              // half length + radius
+    std::vector<uint32_t> segChain_;            // global segment -> chain
+    std::vector<double> segWork_;               // solver work (contactWork)
+    std::vector<double> itemReach_;             // segments', then images'
+    std::vector<uint32_t> itemTag_;             // (periodic searches)
     std::vector<int> chainFirst_;
 
     double t_ = 0;
@@ -330,6 +350,11 @@ private:
     bool candValid_ = false;        // candidates_ were found with gap candGap_
     double candGap_ = 0, wallMoved_ = 0;    // walls' travel since
     int cutsLeft_ = 0;
+    // each chain's maxPointSpeed and squared centre displacement at the
+    // end of the last sub-step (impulse model), for the next one's scan;
+    // valid until the chains are touched from outside
+    std::vector<double> chainSpeed_, chainD2_;
+    bool scanValid_ = false;
 
     BroadPhase grid_;
     double cellSize_ = 0;
@@ -349,6 +374,9 @@ private:
     std::vector<int> planes_;
 
     std::vector<Contact> contacts_;
+    // the sub-step's contact lists, kept with their capacity
+    std::vector<Contact> activeScratch_, penScratch_, touchScratch_;
+    std::vector<double> approachScratch_;
     mutable std::vector<Contact> sortScratch_;
     mutable std::vector<std::pair<double, uint32_t>> heightScratch_;
     mutable std::vector<Vec3> boxLo_, boxHi_;       // capsule boxes (narrow phase)

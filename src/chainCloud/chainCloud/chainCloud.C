@@ -1021,7 +1021,8 @@ Foam::chainCloud::chainCloud
     clippedVolume_(0), segmentVolume_(0),
     nSubsteps_(0), nIterations_(0), nContacts_(0), maxSubSteps_(100000),
     maxSegmentCells_(3),
-    maxOverlap_(0), maxJointError_(0), cpuTime_(0), coreTime_(0)
+    maxOverlap_(0), maxJointError_(0), cpuTime_(0), coreTime_(0),
+    contactSweeps_(0)
 {
     if (mesh.nSolutionD() == 1)
     {
@@ -1439,6 +1440,7 @@ void Foam::chainCloud::evolve()
     for (chainParcel& p : *this) parcels.append(&p);
     const labelList ids(parcelIds());
     buildSystem(parcels, dt);
+    system_.resetContactWork();
     // external loads (the gas): sampled now, following the segments over
     // the sub-steps, each sub-step at most half the loads' relaxation time
     if (coupled())
@@ -1456,6 +1458,7 @@ void Foam::chainCloud::evolve()
     system_.setTime(t0);
     const long steps0 = system_.statistics().totalSteps;
     nIterations_ = 0;
+    contactSweeps_ = 0;
     coreTime_ = 0;
     nContacts_ = 0;
     maxOverlap_ = 0;
@@ -1515,6 +1518,7 @@ void Foam::chainCloud::evolve()
             coreTime_ += clock.elapsedTime() - tc0;
             const StepStatistics& s = system_.statistics();
             nIterations_ += s.iterations;
+            contactSweeps_ += scalar(s.contactSweeps);
             nContacts_ = max(nContacts_, label(s.nContacts));
             maxOverlap_ = max(maxOverlap_, s.maxOverlap);
         }
@@ -1599,6 +1603,21 @@ Foam::chainCloud::segmentContacts() const
 }
 
 
+Foam::Map<Foam::scalarList>
+Foam::chainCloud::segmentWork() const
+{
+    const std::vector<std::vector<double>> w(system_.contactWork());
+    Map<scalarList> t(2*nOwned_ + 1);
+    for (label k = 0; k < nOwned_ && k < label(w.size()); ++k)
+    {
+        scalarList c(label(w[k].size()));
+        forAll(c, i) c[i] = w[k][i];
+        t.insert(systemIds_[k], c);
+    }
+    return t;
+}
+
+
 void Foam::chainCloud::info() const
 {
     const chainLedger::entry e = inDomain();
@@ -1631,7 +1650,10 @@ void Foam::chainCloud::info() const
             << "    Chain core time per processor   = "
             << returnReduce(coreTime_, minOp<scalar>()) << " - "
             << returnReduce(coreTime_, maxOp<scalar>()) << " s of "
-            << cpuTime_ << " s" << nl;
+            << cpuTime_ << " s" << nl
+            << "    Contact sweeps per processor    = "
+            << returnReduce(contactSweeps_, minOp<scalar>()) << " - "
+            << returnReduce(contactSweeps_, maxOp<scalar>()) << nl;
     }
     if (coupled())
     {

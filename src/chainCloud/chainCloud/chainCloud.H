@@ -173,6 +173,8 @@ private:
     //- Segment length at most this many cell sizes (coupling)
     scalar maxSegmentCells_;
     scalar maxOverlap_, maxJointError_, cpuTime_, coreTime_;
+    //- Contact updates of the impulse solver (contacts times sweeps)
+    scalar contactSweeps_;
 
     void readParameters();
     void readCoupling();
@@ -241,6 +243,11 @@ public:
         //- Contacts of the last chain-core step per segment of each owned
         //  chain, by chain id (chainCore::ChainSystem::contactCounts)
         Map<labelList> segmentContacts() const;
+
+        //- The impulse solver's work of the last evolve per segment of
+        //  each owned chain (contacts times the sweeps of their islands),
+        //  by chain id (chainCore::ChainSystem::contactWork)
+        Map<scalarList> segmentWork() const;
         chainLedger& ledger() { return ledger_; }
         const chainLedger& ledger() const { return ledger_; }
 

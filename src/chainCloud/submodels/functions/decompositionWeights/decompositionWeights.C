@@ -30,6 +30,7 @@ Foam::chainCloudFunctions::decompositionWeights::decompositionWeights
     cellCost_(dict.getOrDefault<scalar>("cellCost", 1)),
     segmentCost_(dict.getOrDefault<scalar>("segmentCost", 20)),
     contactCost_(dict.getOrDefault<scalar>("contactCost", 0)),
+    sweepCost_(dict.getOrDefault<scalar>("sweepCost", 0)),
     startTime_(dict.getOrDefault<scalar>("startTime", -GREAT)),
     sum_(owner.mesh().nCells(), 0),
     nSamples_(0)
@@ -46,6 +47,12 @@ Foam::chainCloudFunctions::decompositionWeights::decompositionWeights
         FatalIOErrorInFunction(dict)
             << "Entry 'segmentCost' of " << name << " must be >= 0: "
             << segmentCost_ << exit(FatalIOError);
+    }
+    if (sweepCost_ < 0)
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry 'sweepCost' of " << name << " must be >= 0: "
+            << sweepCost_ << exit(FatalIOError);
     }
     if (contactCost_ < 0)
     {
@@ -65,10 +72,15 @@ Foam::chainCloudFunctions::decompositionWeights::cost() const
     (
         contactCost_ > 0 ? owner_.segmentContacts() : Map<labelList>()
     );
+    const Map<scalarList> work
+    (
+        sweepCost_ > 0 ? owner_.segmentWork() : Map<scalarList>()
+    );
     for (const chainParcel& p : owner_)
     {
         const chainCore::Chain c = p.makeChain(owner_.dimension());
         const auto cc = contacts.cfind(p.chainId());
+        const auto cw = work.cfind(p.chainId());
         for (int i = 0; i < c.nSegments(); ++i)
         {
             // searched from the chain's own cell outwards (a search of the
@@ -77,6 +89,7 @@ Foam::chainCloudFunctions::decompositionWeights::cost() const
             if (celli < 0) celli = p.cell();
             n[celli] += segmentCost_;
             if (cc.found() && i < cc().size()) n[celli] += contactCost_*cc()[i];
+            if (cw.found() && i < cw().size()) n[celli] += sweepCost_*cw()[i];
         }
     }
     return n;

@@ -7,9 +7,11 @@ Class
 Description
     Fibre-weighted decomposition: writes, at every write time, the cell
     field
-        <field> = cellCost + segmentCost * n + contactCost * c
-    with n the segment centres in the cell and c the contacts of those
-    segments (a pair counts for both segments), averaged over every step
+        <field> = cellCost + segmentCost * n + contactCost * c + sweepCost * w
+    with n the segment centres in the cell, c the contacts of those
+    segments (a pair counts for both segments) and w the impulse solver's
+    work on them in the step (each contact's sweeps, summed over the
+    sub-steps: chainCore::ChainSystem::contactWork), averaged over every step
     since startTime (a moving bed: a drum's bed is where it is on average;
     before startTime, or with no step yet, the present chains), that
     decomposePar reads as cell weights with METIS, scotch or simple
@@ -28,6 +30,17 @@ Description
     but the cut crossed more contacts (3557 against 3431 summed over the
     ranks, serial 2859) and took 30.5 s; contactCost 100, 32.9 s. Hence
     the default 0 (segments alone).
+    The solver's work is where the time goes: an island of contacts sweeps
+    until it converges, so a contact deep in the bed costs many times one
+    in a loose cluster. On the drum from 2.6 to 2.7 s on 2 ranks, segments
+    alone left the ranks 659,000 and 1,095,000 contact updates per step
+    apart (chain-core time 0.074-0.098 and 0.126-0.129 s per step); with
+    sweepCost 0.03 (w ~ 600 per segment and step in the bed: the work
+    about as heavy as the segments) 925,000 and 997,000, 0.100 and
+    0.115-0.118 s, and the run took 6.54 and 6.69 s against 6.93 and
+    7.24 s (two runs each); sweepCost 0.1: 6.75 s; sweepCost 1: 6.93 and
+    9.18 s (the cut follows the work alone and crosses the bed where the
+    ghost chains cost most).
     \verbatim
     weights
     {
@@ -36,6 +49,7 @@ Description
         cellCost    1;              // default
         segmentCost 20;             // default
         contactCost 0;              // default
+        sweepCost   0;              // default (the rotary drum: 0.03)
         startTime   0.6;            // average from (default: the start)
     }
     \endverbatim
@@ -62,7 +76,7 @@ class decompositionWeights
     public chainCloudFunction
 {
     word field_;
-    scalar cellCost_, segmentCost_, contactCost_, startTime_;
+    scalar cellCost_, segmentCost_, contactCost_, sweepCost_, startTime_;
     scalarField sum_;
     label nSamples_;
 

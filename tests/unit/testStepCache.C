@@ -1,0 +1,143 @@
+// What one step leaves for the next: the chains' speeds and displacements
+// (the next step's contact detection reads them instead of scanning the
+// chains again) must follow any change made to the chains between steps;
+// and the solver's work per segment (the weights of a work-weighted
+// decomposition) must follow the islands' sweeps
+
+#include "TestHelpers.H"
+
+using namespace testing_chain;
+
+namespace
+{
+
+// A vertical chain at x = 0 and a horizontal one at (-gap, 0) side by side,
+// no gravity, impulse contacts without exact impact timing (the default);
+// motionFraction 4: steps of up to 4 diameters of travel are caught
+ChainSystem crossing(double gap)
+{
+    SystemParameters p;
+    p.dim = Dimension::two;
+    p.gravity.setZero();
+    p.motionFraction = 4;
+    p.contact.restitution = 0;
+    p.contact.friction = 0;
+    ChainSystem sys(p);
+    const SegmentProperties s = rod(0.01, 5e-4);
+    Chain wall = Chain::uniform(Dimension::two, 3, s);
+    wall.setStraight(Vec3(0, -0.015, 0), Vec3::UnitY());
+    sys.addChain(wall);
+    Chain bullet = Chain::uniform(Dimension::two, 1, s);
+    bullet.setStraight(Vec3(-gap - 0.01, 0, 0), Vec3::UnitX());
+    sys.addChain(bullet);
+    return sys;
+}
+
+} // namespace
+
+
+TEST(StepCache, SpeedSetBetweenStepsIsSeenByTheDetection)
+{
+    // The bullet's tip is 1.2 mm from the other chain, both at rest for a
+    // few steps (so the contact list and the speeds are those of rest);
+    // then it is set to 15 m/s through chains(): 1.5 mm per 1e-4 s step,
+    // three diameters (within motionFraction), which only a detection at
+    // its new speed catches. A stale speed of 0 would let it through
+    ChainSystem sys = crossing(1.2e-3);
+    const double h = 1e-4;
+    for (int k = 0; k < 3; ++k) sys.step(h);
+    VecX u = sys.chains()[1].speeds();
+    u.setZero();
+    u(0) = 15;
+    sys.chains()[1].setSpeeds(u);
+    const double P0 = sys.linearMomentum().x();
+    for (int k = 0; k < 5; ++k) sys.step(h);
+    // stopped at contact (e = 0), the two then move on together: the
+    // bullet's tip stays on its side of the other chain's axis, less the
+    // two radii (tunnelled: beyond the axis)
+    const Chain& a = sys.chains()[0];
+    const Chain& b = sys.chains()[1];
+    const double rr = 0.5*(a.segment(1).diameter + b.segment(0).diameter);
+    EXPECT_LT(b.end().x() - a.centre(1).x(), -0.5*rr)
+        << "the fast chain tunnelled: tip " << b.end().x() - a.centre(1).x()
+        << " m from the other's axis";
+    EXPECT_GT(a.speeds()(0), 1) << "the other chain took no impulse";
+    EXPECT_NEAR(sys.linearMomentum().x(), P0, 1e-12*std::abs(P0));
+}
+
+
+TEST(StepCache, SpeedSetBySetChainIsSeenByTheDetection)
+{
+    ChainSystem sys = crossing(1.2e-3);
+    const double h = 1e-4;
+    for (int k = 0; k < 3; ++k) sys.step(h);
+    Chain b = sys.chains()[1];
+    VecX u = b.speeds();
+    u.setZero();
+    u(0) = 15;
+    b.setSpeeds(u);
+    sys.setChain(1, b);
+    for (int k = 0; k < 5; ++k) sys.step(h);
+    const Chain& a = sys.chains()[0];
+    const double rr = 0.5*(a.segment(1).diameter + sys.chains()[1].segment(0).diameter);
+    EXPECT_LT(sys.chains()[1].end().x() - a.centre(1).x(), -0.5*rr)
+        << "the fast chain tunnelled";
+}
+
+
+TEST(StepCache, ContactWorkIsEachContactsSweeps)
+{
+    // A column of 12 chains on a floor (one island that sweeps many times)
+    // and a lone chain on the floor beside it (an island of one contact
+    // that converges at once). Each segment's work is the sweeps of its
+    // contacts: summed over all segments it is the solver's contact updates,
+    // pairs counted once per segment, and a segment of the column's foot
+    // costs more than the lone chain's
+    SystemParameters p;
+    p.dim = Dimension::two;
+    p.contact.restitution = 0.4;
+    p.contact.friction = 0.5;
+    p.maxIterations = 100;
+    p.tolerance = 1e-8;
+    ChainSystem sys(p);
+    sys.addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
+    const SegmentProperties s = rod(0.005, 3.4e-4);
+    const int nCol = 12;
+    for (int k = 0; k < nCol; ++k)
+    {
+        Chain c = Chain::uniform(Dimension::two, 3, s);
+        c.setStraight(Vec3(0, s.radius() + k*s.diameter, 0), Vec3::UnitX());
+        sys.addChain(c);
+    }
+    Chain lone = Chain::uniform(Dimension::two, 3, s);
+    lone.setStraight(Vec3(0.1, s.radius(), 0), Vec3::UnitX());
+    sys.addChain(lone);
+
+    sys.step(1e-4);
+    sys.resetContactWork();
+    long updates = 0;
+    for (int k = 0; k < 5; ++k)
+    {
+        sys.step(1e-4);
+        updates += sys.statistics().contactSweeps;
+    }
+    const auto w = sys.contactWork();
+    ASSERT_EQ(w.size(), size_t(nCol + 1));
+    double total = 0, wallWork = 0;
+    for (const auto& c : w) for (const double x : c) total += x;
+    // a pair's update is counted on both its segments, a wall contact's on
+    // one: total = 2 updates - wall updates, so updates <= total <= 2 updates
+    for (int i = 0; i < 3; ++i) wallWork += w[0][i];
+    EXPECT_GT(updates, 0);
+    EXPECT_LE(total, 2.0*double(updates) + 1e-9);
+    EXPECT_GE(total, double(updates) - 1e-9);
+    EXPECT_GT(wallWork, 0);
+    double loneWork = 0;
+    for (const double x : w[nCol]) loneWork += x;
+    EXPECT_GT(loneWork, 0) << "the lone chain touches the floor";
+    EXPECT_GT(wallWork, 2*loneWork)
+        << "the column's foot sweeps with its island, the lone chain by itself";
+
+    sys.resetContactWork();
+    for (const auto& c : sys.contactWork()) for (const double x : c) EXPECT_EQ(x, 0);
+}
