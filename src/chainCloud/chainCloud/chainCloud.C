@@ -1309,8 +1309,8 @@ void Foam::chainCloud::buildSystem
     {
         // reach (chainHalo): the largest extent of a chain from its mass
         // centre, two radii, and the distance this chain and the fastest
-        // can travel in the step
-        scalar e = 0, d = 0, vMax = 0;
+        // that could meet it can travel in the step
+        scalar e = 0, d = 0;
         scalarList v(chains.size(), 0);
         forAll(v, k)
         {
@@ -1323,16 +1323,12 @@ void Foam::chainCloud::buildSystem
             }
             v[k] = c.maxPointSpeed();
             if (!std::isfinite(v[k])) v[k] = 0;     // the step's guard names it
-            vMax = max(vMax, v[k]);
         }
         reduce(e, maxOp<scalar>());
         reduce(d, maxOp<scalar>());
-        reduce(vMax, maxOp<scalar>());
-        scalarList reach(chains.size());
-        forAll(reach, k) reach[k] = e + d + (v[k] + vMax)*dt;
         std::vector<Chain> ghosts;
         DynamicList<label> ghostIds;
-        halo_->exchange(chains, ids, reach, nOwned_, ghosts, ghostIds);
+        halo_->exchange(chains, ids, v, e + d, dt, nOwned_, ghosts, ghostIds);
         nGhosts_ = ghosts.size();
         for (Chain& g : ghosts) chains.push_back(std::move(g));
         ids.append(ghostIds);

@@ -115,12 +115,49 @@ Foam::label Foam::chainHalo::exchange
 (
     const std::vector<Chain>& owned,
     const labelList& ownedIds,
-    const scalarList& reach,
+    const scalarList& speed,
+    const scalar base,
+    const scalar dt,
     const label firstGhost,
     std::vector<Chain>& ghosts,
     DynamicList<label>& ghostIds
 )
 {
+    // 1. the chains that could meet one of q's at the fastest speed of all
+    //    (reach base + (v_k + V) dt), and the fastest of them: any chain
+    //    of q that can meet one of ours is among q's such chains, so the
+    //    fastest of those bounds its speed
+    scalar V = 0;
+    forAll(speed, k) V = max(V, speed[k]);
+    reduce(V, maxOp<scalar>());
+    List<DynamicList<label>> candidates(procs_.size());
+    scalarList vOut(procs_.size(), scalar(0)), vIn(procs_.size(), scalar(0));
+    forAll(procs_, q)
+    {
+        for (size_t k = 0; k < owned.size(); ++k)
+        {
+            if (!near(owned[k], q, base + (speed[k] + V)*dt)) continue;
+            candidates[q].append(label(k));
+            vOut[q] = max(vOut[q], speed[k]);
+        }
+    }
+    {
+        PstreamBuffers bufs(Pstream::commsTypes::nonBlocking);
+        forAll(procs_, q)
+        {
+            UOPstream os(procs_[q], bufs);
+            os << vOut[q];
+        }
+        bufs.finishedSends();
+        forAll(procs_, q)
+        {
+            UIPstream is(procs_[q], bufs);
+            is >> vIn[q];
+        }
+    }
+
+    // 2. of those, the chains within base + (v_k + v_q) dt, v_q the fastest
+    //    of q's candidates: sent whole
     PstreamBuffers bufs(Pstream::commsTypes::nonBlocking);
     label nSent = 0;
     forAll(procs_, q)
@@ -128,10 +165,10 @@ Foam::label Foam::chainHalo::exchange
         DynamicList<label> send;
         DynamicList<label> ids;
         std::vector<double> data;
-        for (size_t k = 0; k < owned.size(); ++k)
+        for (const label k : candidates[q])
         {
-            if (!near(owned[k], q, reach[k])) continue;
-            send.append(label(k));
+            if (!near(owned[k], q, base + (speed[k] + vIn[q])*dt)) continue;
+            send.append(k);
             ids.append(ownedIds[k]);
             owned[k].pack(data);
         }

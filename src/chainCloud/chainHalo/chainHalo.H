@@ -18,9 +18,15 @@ Description
     outside: a processor meeting this one only at a corner): a chain of q
     that can touch it has its mass centre in q's cells, and its segments
     within its extent (largest distance of a segment end from the mass
-    centre) of it. The caller gives each chain
-    reach = the largest extent + two largest radii + the distance this
-    chain and the fastest one can travel in the step.
+    centre) of it. A chain k goes when it lies within
+        reach = base + (v_k + v_q) dt,
+    base = the largest extent + two largest radii (the caller's), v_k its
+    fastest point's speed and v_q the fastest of q's chains that could meet
+    one of this processor's: those within base + (v + V) dt of the
+    boundary, V the fastest chain of all (any chain of q that can meet one
+    of ours within the step is among them), which each processor sends its
+    neighbours first. A bound as safe as V's, and tighter where the fastest
+    chains are away from the boundary (fibres thrown off a drum's flights).
 
     When: exchange() once per carrier step sends the whole chains (the
     chain core's pack: structure, state, accelerations, loads) and returns
@@ -82,15 +88,18 @@ public:
     //- Number of neighbour processors
     label nNeighbours() const { return procs_.size(); }
 
-    //- Send the owned chains near each neighbour; receive theirs. Ghosts
-    //  are appended to ghosts (and their ids to ghostIds) in the order in
-    //  which refresh() will update them, from system index firstGhost on.
-    //  Returns the number of chains sent.
+    //- Send the owned chains near each neighbour (speeds of their fastest
+    //  points, base reach and step as in the description); receive theirs.
+    //  Ghosts are appended to ghosts (and their ids to ghostIds) in the
+    //  order in which refresh() will update them, from system index
+    //  firstGhost on. Returns the number of chains sent.
     label exchange
     (
         const std::vector<chainCore::Chain>& owned,
         const labelList& ownedIds,
-        const scalarList& reach,
+        const scalarList& speed,
+        scalar base,
+        scalar dt,
         label firstGhost,
         std::vector<chainCore::Chain>& ghosts,
         DynamicList<label>& ghostIds
