@@ -42,9 +42,10 @@ void BroadPhase::build(const std::vector<Vec3>& x, double h, Dimension dim)
     for (size_t b = 0; b < nb; ++b) start_[b + 1] += start_[b];
     std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
     for (size_t i = 0; i < n; ++i) item_[fill[itemBucket_[i]]++] = uint32_t(i);
+    // each slot's cell, read in slot order by the queries
+    slotCell_.resize(n);
+    for (size_t s = 0; s < n; ++s) slotCell_[s] = itemCell_[item_[s]];
 
-    // items must be sorted by bucket for the query; keep the cell of each
-    // item in item order (indexed by the item id, not the sorted slot)
 }
 
 
@@ -63,14 +64,12 @@ void BroadPhase::build
     slotX_.resize(n);
     slotReach_.resize(n);
     slotTag_.resize(n);
-    slotCell_.resize(n);
     for (size_t s = 0; s < n; ++s)
     {
         const uint32_t i = item_[s];
         slotX_[s] = x[i];
         slotReach_[s] = reach[i];
         slotTag_[s] = tag[i];
-        slotCell_[s] = itemCell_[i];
     }
 }
 

@@ -86,12 +86,16 @@ private:
     double inv_ = 1;
     size_t mask_ = 0;
     std::vector<uint32_t> start_, item_, itemBucket_;
-    std::vector<Cell> itemCell_;
-    // by slot (build with reaches): position, reach, tag, cell
+    std::vector<Cell> itemCell_, slotCell_;     // by item, by slot
+    // by slot (build with reaches): position, reach, tag
     std::vector<Vec3> slotX_;
     std::vector<double> slotReach_;
     std::vector<uint32_t> slotTag_;
-    std::vector<Cell> slotCell_;
+
+    //- f(slot_i, slot_j) once for every pair of items i < j in
+    //  neighbouring cells, slots in cell order
+    template<class F>
+    void forEachSlotPair(F&& f) const;
 
     size_t fmask_ = 0;
     std::vector<uint32_t> fstart_, fitem_, fbig_;
@@ -100,7 +104,7 @@ private:
 
 
 template<class F>
-void BroadPhase::forEachPair(F&& f) const
+void BroadPhase::forEachSlotPair(F&& f) const
 {
     const int nz = (dim_ == Dimension::two) ? 0 : 1;
     const size_t n = item_.size();
@@ -108,8 +112,8 @@ void BroadPhase::forEachPair(F&& f) const
     // items in bucket order: the neighbours' buckets are then mostly warm
     for (size_t slot = 0; slot < n; ++slot)
     {
-        const size_t i = item_[slot];
-        const Cell c = itemCell_[i];
+        const uint32_t i = item_[slot];
+        const Cell c = slotCell_[slot];
         int nseen = 0;
         for (long dz = -nz; dz <= nz; ++dz)
         for (long dy = -1; dy <= 1; ++dy)
@@ -122,8 +126,7 @@ void BroadPhase::forEachPair(F&& f) const
             seen[nseen++] = b;
             for (uint32_t k = start_[b]; k < start_[b + 1]; ++k)
             {
-                const uint32_t j = item_[k];
-                if (j > i) f(uint32_t(i), j);
+                if (item_[k] > i) f(slot, size_t(k));
             }
         }
     }
@@ -131,37 +134,26 @@ void BroadPhase::forEachPair(F&& f) const
 
 
 template<class F>
+void BroadPhase::forEachPair(F&& f) const
+{
+    forEachSlotPair([&](size_t s, size_t k) { f(item_[s], item_[k]); });
+}
+
+
+template<class F>
 void BroadPhase::forEachNear(double gap, F&& f) const
 {
-    const int nz = (dim_ == Dimension::two) ? 0 : 1;
-    const size_t n = item_.size();
-    size_t seen[27];
-    for (size_t slot = 0; slot < n; ++slot)
-    {
-        const uint32_t i = item_[slot];
-        const Cell c = slotCell_[slot];
-        const Vec3 xi = slotX_[slot];
-        const double ri = slotReach_[slot];
-        const uint32_t ti = slotTag_[slot];
-        int nseen = 0;
-        for (long dz = -nz; dz <= nz; ++dz)
-        for (long dy = -1; dy <= 1; ++dy)
-        for (long dx = -1; dx <= 1; ++dx)
+    forEachSlotPair
+    (
+        [&](size_t s, size_t k)
         {
-            const size_t b = bucket(c.ix + dx, c.iy + dy, c.iz + dz, mask_);
-            bool dup = false;
-            for (int k = 0; k < nseen; ++k) if (seen[k] == b) { dup = true; break; }
-            if (dup) continue;
-            seen[nseen++] = b;
-            for (uint32_t k = start_[b]; k < start_[b + 1]; ++k)
+            const double r = slotReach_[s] + slotReach_[k] + gap;
+            if ((slotX_[s] - slotX_[k]).squaredNorm() <= r*r)
             {
-                const uint32_t j = item_[k];
-                if (j <= i) continue;
-                const double r = ri + slotReach_[k] + gap;
-                if ((xi - slotX_[k]).squaredNorm() <= r*r) f(i, j, ti, slotTag_[k]);
+                f(item_[s], item_[k], slotTag_[s], slotTag_[k]);
             }
         }
-    }
+    );
 }
 
 
