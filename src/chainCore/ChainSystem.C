@@ -374,22 +374,14 @@ double ChainSystem::centreDisplacement2() const
 }
 
 
-double ChainSystem::scanChains(double& d2, double kick)
+void ChainSystem::scanChain(size_t k)
 {
-    // fastestChain's speed (finite chains) and centreDisplacement2() in one
-    // pass over the chains' memory, each chain then kicked by kick times
-    // its acceleration (0: none): one pass instead of two
-    double v = 0;
-    d2 = 0;
-    size_t k = 0;
-    for (Chain& ch : chains_)
-    {
-        const double vi = ch.maxPointSpeed();
-        if (std::isfinite(vi) && vi > v) v = vi;
-        if (candValid_) d2 = std::max(d2, displacement2(ch, k));
-        if (kick != 0) ch.speedsRef() += kick*ch.acceleration();
-    }
-    return v;
+    // chain k's fastest point and (candidates valid) its largest squared
+    // centre displacement since the search, for the next sub-step
+    const Chain& c = chains_[k];
+    size_t first = size_t(chainFirst_[k]);
+    chainSpeed_[k] = c.maxPointSpeed();
+    chainD2_[k] = candValid_ ? displacement2(c, first) : 0.0;
 }
 
 
@@ -1296,19 +1288,17 @@ double ChainSystem::substep(double hMax)
         return gap <= touch || (gap <= slop && vn > -vRest);
     };
     bool closureLeft = false;   // a contact closes within h and no cut was made
-    bool kicked = false;        // the kick was made with the scan
 
     if (impulsive && !chains_.empty())
     {
-        // the kick goes with the scan unless the step may yet be cut
-        double d2;
-        kicked = !(p_.exactImpactTiming && cutsLeft_ > 0);
-        const double vChains =
-            scanned ? scannedMax(d2) : scanChains(d2, kicked ? 0.5*h : 0.0);
-        if (scanned && kicked)
+        // the speeds and displacements the last sub-step left, or (the
+        // chains changed since) taken now
+        if (!scanned)
         {
-            for (Chain& c : chains_) c.speedsRef() += 0.5*h*c.acceleration();
+            for (size_t k = 0; k < chains_.size(); ++k) scanChain(k);
         }
+        double d2;
+        const double vChains = scannedMax(d2);
         vMaxStep_ = std::max(std::max(vChains, maxWallSpeed()), vDetect_);
         const double gapMax = detectionGap(h, vMaxStep_);
         findCandidates(gapMax, d2);
@@ -1371,7 +1361,7 @@ double ChainSystem::substep(double hMax)
     }
 
     // kick (a soft model's goes with the drift below)
-    if (impulsive && !kicked)
+    if (impulsive)
     {
         for (Chain& c : chains_) c.speedsRef() += 0.5*h*c.acceleration();
     }
@@ -1504,13 +1494,8 @@ double ChainSystem::substep(double hMax)
         c.speedsRef() = uHalf + 0.5*h*c.acceleration();
         c.recomputeAcceleration(p_.gravity);
         c.speedsRef() = uHalf + 0.5*h*c.acceleration();
-        if (impulsive)
-        {
-            // the next sub-step's scan, while the chain is in cache
-            size_t first = size_t(chainFirst_[k]);
-            chainSpeed_[k] = c.maxPointSpeed();
-            chainD2_[k] = candValid_ ? displacement2(c, first) : 0.0;
-        }
+        // the next sub-step's scan, while the chain is in cache
+        if (impulsive) scanChain(k);
     }
 
     if (impulsive && !chains_.empty())

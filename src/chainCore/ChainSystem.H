@@ -306,12 +306,11 @@ private:
     //  of all
     double displacement2(const Chain& ch, size_t& k) const;
     double centreDisplacement2() const;
+    //- Chain k's fastest point speed and squared centre displacement into
+    //  chainSpeed_ and chainD2_
+    void scanChain(size_t k);
     //- The fastest finite chain's speed and (candidates valid) the largest
-    //  squared centre displacement, in one pass that also kicks every chain
-    //  by kick times its acceleration (kick 0: none)
-    double scanChains(double& d2, double kick);
-    //- The same from the speeds and displacements the last sub-step left
-    //  (chainSpeed_, chainD2_, valid while scanValid_)
+    //  squared centre displacement, from chainSpeed_ and chainD2_
     double scannedMax(double& d2) const;
     void searchCandidates(double maxGap);
     void narrowPhase(double maxGap, std::vector<Contact>& out) const;

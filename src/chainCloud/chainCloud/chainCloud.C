@@ -1584,33 +1584,34 @@ void Foam::chainCloud::evolve()
 }
 
 
-Foam::Map<Foam::labelList>
-Foam::chainCloud::segmentContacts() const
+template<class Type, class Value>
+Foam::Map<Foam::List<Type>> Foam::chainCloud::bySegment
+(
+    const std::vector<std::vector<Value>>& perSegment
+) const
 {
-    const std::vector<std::vector<int>> n(system_.contactCounts());
-    Map<labelList> t(2*nOwned_ + 1);
-    for (label k = 0; k < nOwned_ && k < label(n.size()); ++k)
+    Map<List<Type>> t(2*nOwned_ + 1);
+    for (label k = 0; k < nOwned_ && k < label(perSegment.size()); ++k)
     {
-        labelList c(label(n[k].size()));
-        forAll(c, i) c[i] = n[k][i];
+        List<Type> c(label(perSegment[k].size()));
+        forAll(c, i) c[i] = Type(perSegment[k][i]);
         t.insert(systemIds_[k], c);
     }
     return t;
 }
 
 
+Foam::Map<Foam::labelList>
+Foam::chainCloud::segmentContacts() const
+{
+    return bySegment<label>(system_.contactCounts());
+}
+
+
 Foam::Map<Foam::scalarList>
 Foam::chainCloud::segmentWork() const
 {
-    const std::vector<std::vector<double>> w(system_.contactWork());
-    Map<scalarList> t(2*nOwned_ + 1);
-    for (label k = 0; k < nOwned_ && k < label(w.size()); ++k)
-    {
-        scalarList c(label(w[k].size()));
-        forAll(c, i) c[i] = w[k][i];
-        t.insert(systemIds_[k], c);
-    }
-    return t;
+    return bySegment<scalar>(system_.contactWork());
 }
 
 

@@ -176,6 +176,11 @@ private:
     //- Contact updates of the impulse solver (contacts times sweeps)
     scalar contactSweeps_;
 
+    //- Per-segment numbers of the chain core's chains (chain, segment)
+    //  for the owned chains, by chain id
+    template<class Type, class Value>
+    Map<List<Type>> bySegment(const std::vector<std::vector<Value>>& perSegment) const;
+
     void readParameters();
     void readCoupling();
     void writeExits();
