@@ -577,9 +577,14 @@ void ChainSystem::searchCandidates(double maxGap)
             [&](uint32_t f) { wallCandidates_.push_back({k, uint32_t(faceWall[f]), code}); }
         );
         const double reach = segReach_[k] + maxGap;
+        // a plane along a periodic direction meets a segment's image where
+        // it meets the segment: the image's contact would be the same one
+        // again (twice the support, twice a soft model's force)
+        const Vec3 S = shiftOf(code);
         for (int w : planes_)
         {
             const Wall& W = walls_[w];
+            if (code != 0 && std::abs(W.normal().dot(S)) <= 1e-12*S.norm()) continue;
             if (W.normal().dot(x - W.vertices()[0]) <= reach)
             {
                 wallCandidates_.push_back({k, uint32_t(w), code});

@@ -62,3 +62,46 @@ TEST(Periodic, ContactThroughAnImageFoundFromOneSide)
         EXPECT_LT(dP.norm(), 1e-12) << "chain order " << aFirst;
     }
 }
+
+
+// A chain lying on a floor across the periodic plane x = 0: the floor runs
+// along the period, so a segment's image meets it where the segment does;
+// its contacts are the segment's alone (before, each segment near the plane
+// had its image's too: twice the support, and with a soft model twice the
+// force, which lifts that end). Each segment keeps the floor contacts it
+// has away from the plane, under the impulse and a soft model.
+TEST(Periodic, PlaneAlongThePeriodIsMetOnce)
+{
+    for (const char* model : {"impulse", "hertzMindlin"})
+    {
+        SystemParameters p;
+        p.dim = Dimension::two;
+        p.contactModel = model;
+        p.contact.restitution = 0.3;
+        p.contact.friction = 0.5;
+        p.contact.youngsModulus = 5e6;
+        p.maxStep = 1e-5;
+        ChainSystem sys(p);
+        sys.addPeriodic(Vec3(0.1, 0, 0), Vec3::Zero());
+        sys.addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
+        const SegmentProperties s = rod(5e-3, 5e-4);
+        Chain A = Chain::uniform(Dimension::two, 5, s);
+        // segment 0 astride the plane (centre -1.5 mm), segment 4 at 18.5 mm
+        A.setStraight(Vec3(-0.004, s.radius(), 0), Vec3::UnitX());
+        A.setAllJoints({1e-4, 1e-7});
+        sys.addChain(A);
+        const double h = std::min(1e-5, sys.stableTimeStep());
+        for (int k = 0; k < int(0.05/h); ++k) sys.step(h);
+        const auto counts = sys.contactCounts();
+        const Chain& c = sys.chains()[0];
+        // (segment 0 also rests on its free end: the others' start points
+        // are joints, taken with the segment before)
+        EXPECT_EQ(counts[0][0], counts[0][4] + 1) << model;
+        for (int i = 1; i < 5; ++i)
+        {
+            EXPECT_EQ(counts[0][i], counts[0][4]) << model << ": segment " << i;
+        }
+        // and it lies still
+        EXPECT_LT(c.velocity(2).norm(), 1e-3) << model;
+    }
+}
