@@ -184,6 +184,29 @@ void ChainSystem::setContactMemory(const ContactMemory& m)
 }
 
 
+bool ChainSystem::decodeContactKey
+(
+    uint64_t key, uint64_t& a, uint64_t& b, int& feature, int& shift
+) const
+{
+    const uint64_t nSeg = uint64_t(nSegments());
+    const int np = int(periodic_.size());
+    for (int code = -np; code <= np; ++code)
+    {
+        const uint64_t k = contactKey(0, 0, 0, code) ^ key;
+        a = k >> 36;
+        b = (k >> 4) & 0xFFFFFFFFULL;
+        if (a < b && a < nSeg && b < nSeg + walls_.size())
+        {
+            feature = int(k & 15);
+            shift = code;
+            return true;
+        }
+    }
+    return false;
+}
+
+
 int ChainSystem::addWall(const Wall& w)
 {
     walls_.push_back(w);
@@ -627,10 +650,6 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
 {
     out.clear();
     const uint64_t nSeg = owner_.size();
-    auto key = [](uint64_t a, uint64_t b, int f)
-    {
-        return (a << 36) | (b << 4) | uint64_t(f & 15);
-    };
 
     // Each segment's capsule box grown by half the gap on every side: two
     // capsules within maxGap have overlapping boxes, so a pair whose boxes
@@ -708,8 +727,7 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
             c.ca = oa.first; c.sa = oa.second;
             c.cb = ob.first; c.sb = ob.second;
             c.feature = gc[k].feature;
-            c.key = key(cd.a, cd.b, c.feature)
-                ^ (uint64_t(cd.shift + 64)*0x9E3779B97F4A7C15ULL*(cd.shift != 0));
+            c.key = contactKey(cd.a, cd.b, c.feature, cd.shift);
             c.n = gc[k].normal;
             // both bodies take the impulse at one point, the middle of the
             // gap, so that friction conserves angular momentum exactly
@@ -750,8 +768,7 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
             c.ca = oa.first; c.sa = oa.second;
             c.cb = -1; c.sb = int(wc.wall);
             c.feature = gc[k].feature;
-            c.key = key(wc.seg, nSeg + wc.wall, c.feature)
-                ^ (uint64_t(wc.shift + 64)*0x9E3779B97F4A7C15ULL*(wc.shift != 0));
+            c.key = contactKey(wc.seg, nSeg + wc.wall, c.feature, wc.shift);
             c.n = gc[k].normal;
             // on the segment: its image's point, taken back
             c.pA = gc[k].pA - rA*c.n - S;
@@ -965,18 +982,12 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
         std::copy(u.data(), u.data() + u.size(), flat_.data() + speedOffset_[ch]);
     }
 
-    struct Row
-    {
-        const double* JA; const double* KA; const double* JB; const double* KB;
-        double* uA; double* uB;
-        int nA, nB;
-        double W[NR*NR];
-        double lambda[NR];
-        double lo, target, vW[NR];
-        // 1/W_nn, and the inverse of the tangential block (2D: 1/W_tt)
-        double invWn, iT[4];
-    };
-    std::vector<Row> rows(nc);
+    // (the rows are kept by the system: no allocation per solve, which at
+    // a million contacts the allocator would hand back to the kernel and
+    // fault in again every time)
+    using Row = SolverRow<NR>;
+    std::vector<Row>& rows = solverRows<NR>();
+    rows.resize(nc);
     const double* arena = arena_.data();
     for (size_t k = 0; k < nc; ++k)
     {
@@ -1258,16 +1269,22 @@ void ChainSystem::computeAccelerations()
 
 // * * * * * * * * * * * * * * * * * Stepping * * * * * * * * * * * * * * * //
 
-void ChainSystem::chainsOf(const std::vector<Contact>& cs, std::vector<int>& out) const
+void ChainSystem::chainsOf(const std::vector<Contact>& cs, std::vector<int>& out)
 {
+    // in ascending order: marks, then one pass over the chains (a sort of
+    // the contacts' chains cost O(n log n) at a million contacts)
     out.clear();
+    auto& mark = chainMark_;
+    mark.assign(chains_.size(), 0);
     for (const Contact& c : cs)
     {
-        out.push_back(c.ca);
-        if (c.nB > 0) out.push_back(c.cb);
+        mark[size_t(c.ca)] = 1;
+        if (c.nB > 0) mark[size_t(c.cb)] = 1;
     }
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
+    for (size_t k = 0; k < mark.size(); ++k)
+    {
+        if (mark[k]) out.push_back(int(k));
+    }
 }
 
 

@@ -136,6 +136,24 @@ public:
     ContactMemory contactMemory() const;
     void setContactMemory(const ContactMemory& m);
 
+    //- The key of a contact in the memory: global segment indices a < b
+    //  (b = nSegments() + the wall's index for a wall contact), the
+    //  geometric feature (0-15) and the periodic shift code of b's image
+    //  (0 none, +-(p+1) along periodic direction p)
+    static uint64_t contactKey(uint64_t a, uint64_t b, int feature, int shift)
+    {
+        const uint64_t k = (a << 36) | (b << 4) | uint64_t(feature & 15);
+        return shift == 0 ? k : k ^ (uint64_t(shift + 64)*0x9E3779B97F4A7C15ULL);
+    }
+
+    //- Back from a key of this system: false when no shift code of its
+    //  periodic directions gives segments a < nSegments() and b below
+    //  nSegments() + the number of walls
+    bool decodeContactKey
+    (
+        uint64_t key, uint64_t& a, uint64_t& b, int& feature, int& shift
+    ) const;
+
     //- A periodic direction (a pair of translational cyclic patches): the
     //  domain repeats with translation shift, its first plane passing
     //  through point. The caller keeps the chains' mass centres inside;
@@ -319,12 +337,28 @@ private:
     Vec3 localVelocity(const Contact& c) const;
     void applyImpulse(const Contact& c, const Vec3& dLambda);
     int solve(std::vector<Contact>& cs, bool friction);
+    //- A contact's hot data in the impulse solver (NR rows: 2 in 2D, 3 in 3D)
+    template<int NR>
+    struct SolverRow
+    {
+        const double* JA; const double* KA; const double* JB; const double* KB;
+        double* uA; double* uB;
+        int nA, nB;
+        double W[NR*NR];
+        double lambda[NR];
+        double lo, target, vW[NR];
+        // 1/W_nn, and the inverse of the tangential block (2D: 1/W_tt)
+        double invWn, iT[4];
+    };
+    std::vector<SolverRow<2>> rows2_;
+    std::vector<SolverRow<3>> rows3_;
+    template<int NR> std::vector<SolverRow<NR>>& solverRows();
     template<int NR> int solveT(std::vector<Contact>& cs, bool friction);
     void warmStart(std::vector<Contact>& cs, const KeyCache& cache);
     void store(const std::vector<Contact>& cs, KeyCache& cache) const;
     void softContactForces();
     //- The chains of the contacts cs, sorted, each once
-    void chainsOf(const std::vector<Contact>& cs, std::vector<int>& out) const;
+    void chainsOf(const std::vector<Contact>& cs, std::vector<int>& out);
     double detectionGap(double h, double vMax) const;
     double maxWallSpeed() const;        // fastest point of a moving wall
 
@@ -377,6 +411,7 @@ private:
     std::vector<Contact> activeScratch_, penScratch_, touchScratch_;
     std::vector<double> approachScratch_;
     mutable std::vector<Contact> sortScratch_;
+    std::vector<char> chainMark_;                // chainsOf's marks
     mutable std::vector<std::pair<double, uint32_t>> heightScratch_;
     mutable std::vector<Vec3> boxLo_, boxHi_;       // capsule boxes (narrow phase)
     mutable std::vector<Vec3> faceLo_, faceHi_;     // face walls' boxes, by wall
@@ -395,6 +430,18 @@ private:
 
     StepStatistics stats_;
 };
+
+template<>
+inline std::vector<ChainSystem::SolverRow<2>>& ChainSystem::solverRows<2>()
+{
+    return rows2_;
+}
+
+template<>
+inline std::vector<ChainSystem::SolverRow<3>>& ChainSystem::solverRows<3>()
+{
+    return rows3_;
+}
 
 } // namespace chainCore
 

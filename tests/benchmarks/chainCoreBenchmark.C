@@ -1,13 +1,28 @@
 // chainCore benchmark: segment-steps per second on one core for
 //   dilute  a cloud of chains in flight (volume fraction ~1 %), no gravity
-//   dense   a settled pile under gravity (a brick stack of chains at rest)
+//   dense   a bed settled under gravity: brick layers of straight chains
+//           (2D: periodic along the bed, on a floor; 3D: in a box) left to
+//           come to rest under the solver being timed
 // at several sizes. Prints one JSON object per case on stdout.
 //
-//   chainCoreBenchmark <dilute|dense> <nChains> <steps> [2d|3d] [warmup] [model] [repeats]
+//   chainCoreBenchmark <dilute|dense> <nChains> <steps> [2d|3d] [warmup] [model] [repeats] [bed]
 // model: impulse (default, h = 1e-4 s) or a soft model (hertzMindlin,
 // linearSpringDashpot: E = 5e6 Pa as the LIGGGHTS and Yade inputs of
 // tests/benchmarks/others, h = the documented stable step); repeats: the
-// timed steps run this many times in a row (default 3), the fastest counts
+// timed steps run this many times in a row (default 3), the fastest counts.
+//
+// The dense bed has the same depth at every size: 1,000 chains (16 across,
+// 63 layers in 2D), and a larger bed (a multiple of 1,000 chains, 2D) is that
+// many copies of the settled 1,000-chain bed side by side, periodic along
+// the bed, so every size starts from the same settled state and the cost
+// per segment-step compares like with like. (A brick stack 100 times wider
+// than deep, or 632 layers deep, would take far longer to come to rest than
+// a benchmark runs.) warmup: the most steps the 1,000-chain bed may take to
+// settle (it stops earlier once the chains' rms speed is below 1 % of
+// sqrt(g d), checked every 50 steps); bed: a file that keeps the settled
+// 1,000-chain bed for the next run of the same model (read when present).
+// The copies move exactly as the bed they copy, so runs of one model at
+// every size that time the same number of steps time the same motion.
 
 #include "chainCore.H"
 #include <algorithm>
@@ -46,7 +61,7 @@ int main(int argc, char** argv)
 {
     if (argc < 4)
     {
-        std::fprintf(stderr, "usage: %s <dilute|dense> <nChains> <steps> [2d|3d] [warmup] [model] [repeats]\n", argv[0]);
+        std::fprintf(stderr, "usage: %s <dilute|dense> <nChains> <steps> [2d|3d] [warmup] [model] [repeats] [bed]\n", argv[0]);
         return 2;
     }
     const std::string kind = argv[1];
@@ -112,39 +127,6 @@ int main(int argc, char** argv)
     else if (kind == "dense")
     {
         sys = new ChainSystem(p);
-        // straight chains stacked in brick layers, each resting on the
-        // layer below: a dense bed at rest from the first step
-        const long perLayer = threeD ? long(std::ceil(std::sqrt(nChains/10.0)))
-                                     : long(std::ceil(std::sqrt(nChains/4.0)));
-        const double W = (perLayer + 0.5)*L*1.02;
-        const double depth = threeD ? perLayer*s.diameter*1.0 : 0;
-        sys->addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
-        sys->addWall(Wall::plane(Vec3(-0.01*L, 0, 0), Vec3::UnitX()));
-        sys->addWall(Wall::plane(Vec3(W + 0.01*L, 0, 0), -Vec3::UnitX()));
-        if (threeD)
-        {
-            sys->addWall(Wall::plane(Vec3(0, 0, -0.5*s.diameter), Vec3::UnitZ()));
-            sys->addWall(Wall::plane(Vec3(0, 0, depth), -Vec3::UnitZ()));
-        }
-        const long rows = threeD ? long(std::ceil(double(perLayer))) : 1;
-        long n = 0;
-        for (long layer = 0; n < nChains; ++layer)
-        {
-            const double y = s.radius() + layer*s.diameter;
-            const double shift = (layer % 2) ? 0.5*L*1.02 : 0.0;
-            for (long r = 0; r < rows && n < nChains; ++r)
-            {
-                const double z = threeD ? r*s.diameter : 0;
-                for (long i = 0; i < perLayer && n < nChains; ++i, ++n)
-                {
-                    const double x0 = shift + i*L*1.02 + 0.01*L;
-                    Chain c = Chain::uniform(dim, 3, s);
-                    c.setStraight(Vec3(x0, y, z), Vec3::UnitX());
-                    c.setAllJoints({2e-6, 1e-9});
-                    sys->addChain(c);
-                }
-            }
-        }
     }
     else
     {
@@ -152,22 +134,253 @@ int main(int argc, char** argv)
         return 2;
     }
 
-    // warm-up (first contacts, warm-start caches), then timed steps
-    // A dense pile settles first with a converged solver (200 sweeps), so
-    // that the timed steps see a bed at rest; the timed steps use the
-    // default limit of 20 sweeps per pass
-    const long warmup = (argc > 5) ? std::atol(argv[5]) : 20;
+    // (a soft model's stable step once the chains are in)
     double h = p.maxStep;
-    if (model != "impulse") h = std::min(h, sys->stableTimeStep());
-    if (kind == "dense") sys->setSolver(200, p.tolerance);
-    for (long k = 0; k < warmup; ++k) sys->step(h);
-    sys->setSolver(p.maxIterations, p.tolerance);
+    if (model != "impulse" && !sys->chains().empty()) h = std::min(h, sys->stableTimeStep());
+    const long warmup = (argc > 5) ? std::atol(argv[5]) : 20;
+    const double g = 9.81;
+    const double vScale = std::sqrt(g*s.diameter);
+    auto rmsSpeed = [&](const ChainSystem& S)
+    {
+        double m = 0;
+        for (const Chain& c : S.chains()) m += c.mass();
+        return (m > 0) ? std::sqrt(2*S.kineticEnergy()/m) : 0.0;
+    };
+    // 2D dense: chains whose mass centre left the period are moved back by
+    // it (the caller's part, as chainCloud does for cyclic patches)
+    double period = 0;
+    auto wrap = [&](ChainSystem& S)
+    {
+        if (period <= 0) return;
+        const std::vector<Chain>& cs = static_cast<const ChainSystem&>(S).chains();
+        for (size_t k = 0; k < cs.size(); ++k)
+        {
+            const double x = cs[k].massCentre()(0);
+            if (x >= 0 && x < period) continue;
+            Chain& c = S.chains()[k];
+            std::vector<Quat> q;
+            for (int i = 0; i < c.nSegments(); ++i) q.push_back(c.orientation(i));
+            const VecX u = c.speeds();
+            c.setConfiguration(c.start() - std::floor(x/period)*period*Vec3::UnitX(), q);
+            c.setSpeeds(u);
+        }
+    };
+    auto advance = [&](ChainSystem& S)
+    {
+        S.step(h);
+        wrap(S);
+    };
+    long settleSteps = 0, copies = 1;
+    bool fromFile = false;
+    if (kind == "dense")
+    {
+        const long nBase = (nChains > 1000) ? 1000 : nChains;
+        copies = nChains/nBase;
+        if (copies*nBase != nChains || (threeD && copies > 1))
+        {
+            std::fprintf(stderr, "dense: %ld chains: a larger bed is a whole number of 1,000-chain beds, in 2D only\n", nChains);
+            return 2;
+        }
+        // the 1,000-chain bed: brick layers, each chain resting on two of
+        // the layer below from the first step
+        const long perLayer = threeD ? long(std::ceil(std::sqrt(nBase/10.0)))
+                                     : long(std::ceil(std::sqrt(nBase/4.0)));
+        // (the ends' caps half a diameter apart: chains of a layer do not
+        // touch, so a periodic layer is not a ring pressed end to end)
+        const double pitch = L + 1.5*s.diameter;
+        const double W = threeD ? (perLayer + 0.5)*pitch : perLayer*pitch;
+        const double depth = threeD ? perLayer*s.diameter : 0;
+        auto walls = [&](ChainSystem& S, long n)
+        {
+            S.addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
+            if (threeD)
+            {
+                S.addWall(Wall::plane(Vec3(-0.01*L, 0, 0), Vec3::UnitX()));
+                S.addWall(Wall::plane(Vec3(W + 0.01*L, 0, 0), -Vec3::UnitX()));
+                S.addWall(Wall::plane(Vec3(0, 0, -0.5*s.diameter), Vec3::UnitZ()));
+                S.addWall(Wall::plane(Vec3(0, 0, depth), -Vec3::UnitZ()));
+            }
+            else
+            {
+                S.addPeriodic(Vec3(n*W, 0, 0), Vec3::Zero());
+            }
+        };
+        walls(*sys, 1);
+        if (!threeD) period = W;
+        // the bed file: the chains packed, then the contact memory
+        const char* bed = (argc > 8) ? argv[8] : nullptr;
+        std::vector<double> packed;
+        ChainSystem::ContactMemory memory;
+        auto lists = [](ChainSystem::ContactMemory& M)
+        {
+            return std::vector<std::vector<std::pair<uint64_t, Vec3>>*>{&M.speculative, &M.impact, &M.history};
+        };
+        if (bed)
+        {
+            std::ifstream f(bed, std::ios::binary);
+            long nc = 0, n = 0;
+            if
+            (
+                f.read(reinterpret_cast<char*>(&nc), sizeof nc)
+             && f.read(reinterpret_cast<char*>(&n), sizeof n) && nc == nBase && n > 0
+            )
+            {
+                packed.resize(size_t(n));
+                fromFile = bool(f.read(reinterpret_cast<char*>(packed.data()), n*sizeof(double)));
+                for (auto* l : lists(memory))
+                {
+                    long nl = 0;
+                    fromFile = fromFile && f.read(reinterpret_cast<char*>(&nl), sizeof nl) && nl >= 0;
+                    for (long k = 0; fromFile && k < nl; ++k)
+                    {
+                        uint64_t key;
+                        double v[3];
+                        fromFile = f.read(reinterpret_cast<char*>(&key), sizeof key)
+                                && f.read(reinterpret_cast<char*>(v), sizeof v);
+                        l->emplace_back(key, Vec3(v[0], v[1], v[2]));
+                    }
+                }
+            }
+        }
+        auto stableStep = [&]()
+        {
+            if (model != "impulse") h = std::min(p.maxStep, sys->stableTimeStep());
+        };
+        if (fromFile)
+        {
+            const double* q = packed.data();
+            for (long k = 0; k < nBase; ++k) sys->addChain(Chain::unpack(q));
+            sys->setContactMemory(memory);
+            stableStep();
+        }
+        else
+        {
+            const long rows = threeD ? perLayer : 1;
+            long n = 0;
+            for (long layer = 0; n < nBase; ++layer)
+            {
+                const double y = s.radius() + layer*s.diameter;
+                const double shift = (layer % 2) ? 0.5*pitch : 0.0;
+                for (long r = 0; r < rows && n < nBase; ++r)
+                {
+                    const double z = threeD ? r*s.diameter : 0;
+                    for (long i = 0; i < perLayer && n < nBase; ++i, ++n)
+                    {
+                        Chain c = Chain::uniform(dim, 3, s);
+                        // (2D: every mass centre inside the period)
+                        const double x0 = shift + i*pitch + 0.01*L - (threeD ? 0.0 : 0.25*pitch);
+                        c.setStraight(Vec3(x0, y, z), Vec3::UnitX());
+                        c.setAllJoints({2e-6, 1e-9});
+                        sys->addChain(c);
+                    }
+                }
+            }
+            stableStep();
+            // settle with a converged solver (200 sweeps a pass: a stack
+            // settled by fewer compresses while it does)
+            sys->setSolver(200, p.tolerance);
+            while (settleSteps < warmup)
+            {
+                advance(*sys);
+                ++settleSteps;
+                if (settleSteps >= 100 && settleSteps % 50 == 0 && rmsSpeed(*sys) < 0.01*vScale) break;
+            }
+            sys->setSolver(p.maxIterations, p.tolerance);
+            if (bed)
+            {
+                for (const Chain& c : sys->chains()) c.pack(packed);
+                std::ofstream f(bed, std::ios::binary);
+                const long n = long(packed.size());
+                f.write(reinterpret_cast<const char*>(&nBase), sizeof nBase);
+                f.write(reinterpret_cast<const char*>(&n), sizeof n);
+                f.write(reinterpret_cast<const char*>(packed.data()), n*sizeof(double));
+                memory = sys->contactMemory();
+                for (auto* l : lists(memory))
+                {
+                    const long nl = long(l->size());
+                    f.write(reinterpret_cast<const char*>(&nl), sizeof nl);
+                    for (const auto& e : *l)
+                    {
+                        const double v[3] = {e.second(0), e.second(1), e.second(2)};
+                        f.write(reinterpret_cast<const char*>(&e.first), sizeof e.first);
+                        f.write(reinterpret_cast<const char*>(v), sizeof v);
+                    }
+                }
+            }
+        }
+        if (copies > 1)
+        {
+            // copies side by side, the period their whole width
+            ChainSystem* big = new ChainSystem(p);
+            walls(*big, copies);
+            for (long k = 0; k < copies; ++k)
+            {
+                for (const Chain& c0 : sys->chains())
+                {
+                    Chain c = c0;
+                    std::vector<Quat> q;
+                    for (int i = 0; i < c.nSegments(); ++i) q.push_back(c.orientation(i));
+                    const VecX u = c.speeds();
+                    c.setConfiguration(c.start() + Vec3(k*W, 0, 0), q);
+                    c.setSpeeds(u);
+                    big->addChain(c);
+                }
+            }
+            // and each copy the bed's contact memory (warm-start impulses,
+            // tangential springs): a pair across the bed's period joins two
+            // neighbouring copies (across the wide period: the last and the
+            // first)
+            const uint64_t nB = uint64_t(sys->nSegments());
+            const uint64_t nBig = uint64_t(big->nSegments());
+            const ChainSystem::ContactMemory m0 = sys->contactMemory();
+            ChainSystem::ContactMemory m;
+            auto tile = [&](const std::vector<std::pair<uint64_t, Vec3>>& in, std::vector<std::pair<uint64_t, Vec3>>& out)
+            {
+                for (const auto& e : in)
+                {
+                    uint64_t a, b;
+                    int f, code;
+                    if (!sys->decodeContactKey(e.first, a, b, f, code)) continue;
+                    for (long k = 0; k < copies; ++k)
+                    {
+                        uint64_t a1 = a + k*nB, b1;
+                        int c1 = 0;
+                        if (b >= nB)
+                        {
+                            b1 = nBig + (b - nB);
+                            c1 = code;
+                        }
+                        else
+                        {
+                            long kb = k + code;
+                            if (kb == copies) { kb = 0; c1 = 1; }
+                            if (kb < 0) { kb = copies - 1; c1 = -1; }
+                            b1 = b + kb*nB;
+                            if (b1 < a1) { std::swap(a1, b1); c1 = -c1; }
+                        }
+                        out.emplace_back(ChainSystem::contactKey(a1, b1, f, c1), e.second);
+                    }
+                }
+            };
+            tile(m0.speculative, m.speculative);
+            tile(m0.impact, m.impact);
+            tile(m0.history, m.history);
+            big->setContactMemory(m);
+            delete sys;
+            sys = big;
+            period = copies*W;
+        }
+    }
+    // first contacts and warm-start caches (the tiled bed's)
+    const long firstSteps = (kind == "dense") ? 20 : warmup;
+    for (long k = 0; k < firstSteps; ++k) advance(*sys);
     // The timed steps run as `repeats` consecutive stretches of nSteps each
     // (the pile and the cloud are statistically steady), and the fastest
     // stretch counts: this 2-core machine is a virtual one whose speed
     // varies by up to 50 % from second to second (other guests), which
     // only ever slows a stretch down. Every stretch's time is printed.
     const long repeats = (argc > 7) ? std::max(1L, std::atol(argv[7])) : 3;
+    const double speedBefore = rmsSpeed(*sys)/vScale;
     long iterations = 0, contacts = 0, impacts = 0;
     std::vector<double> stretch;
     for (long r = 0; r < repeats; ++r)
@@ -175,7 +388,7 @@ int main(int argc, char** argv)
         const auto t0 = std::chrono::steady_clock::now();
         for (long k = 0; k < nSteps; ++k)
         {
-            sys->step(h);
+            advance(*sys);
             iterations += sys->statistics().iterations;
             contacts += sys->statistics().nContacts;
             impacts += sys->statistics().nImpacts;
@@ -196,11 +409,13 @@ int main(int argc, char** argv)
         "{\"case\": \"%s\", \"model\": \"%s\", \"h\": %.3e, \"dim\": %d, \"chains\": %ld, \"segments\": %d, \"steps\": %ld, "
         "\"seconds\": %.4f, \"segmentStepsPerSecond\": %.4e, \"nsPerSegmentStep\": %.2f, "
         "\"meanContacts\": %.1f, \"meanIterations\": %.2f, \"meanImpacts\": %.2f, \"kineticEnergy\": %s, "
-        "\"maxOverlap\": %.3e, \"peakMemoryKB\": %ld, \"stretchSeconds\": [%s]}\n",
+        "\"maxOverlap\": %.3e, \"peakMemoryKB\": %ld, \"stretchSeconds\": [%s], "
+        "\"settleSteps\": %ld, \"bedFromFile\": %s, \"copies\": %ld, \"rmsSpeedBefore\": %.3e, \"rmsSpeedAfter\": %.3e}\n",
         kind.c_str(), model.c_str(), h, int(dim), long(sys->chains().size()), sys->nSegments(), nSteps,
         wall, segSteps/wall, 1e9*wall/segSteps, double(contacts)/(nSteps*repeats),
         double(iterations)/(nSteps*repeats), double(impacts)/(nSteps*repeats), finiteOrNull(sys->kineticEnergy()).c_str(),
-        sys->statistics().maxOverlap, peakMemoryKB(), stretches.c_str()
+        sys->statistics().maxOverlap, peakMemoryKB(), stretches.c_str(),
+        settleSteps, fromFile ? "true" : "false", copies, speedBefore, rmsSpeed(*sys)/vScale
     );
     delete sys;
     return 0;

@@ -74,18 +74,28 @@ md = ['# chainFoam benchmarks', '',
       f"{rep['date']}, one core of {cpu}{' (quick sizes)' if quick else ''}. Produced by `tests/benchmarks/run`.", '',
       '## Chain core', '',
       'Segment-steps per second of the chain core alone (3-segment fibres, 5 mm x 0.34 mm). Impulse contacts at',
-      'h = 1e-4 s; Hertz-Mindlin (E = 5 MPa, as the LIGGGHTS and Yade inputs) at its stable step. Dense: a brick',
-      'stack of straight chains settled under gravity; dilute: chains in flight at ~1 % volume fraction.',
+      'h = 1e-4 s; Hertz-Mindlin (E = 5 MPa, as the LIGGGHTS and Yade inputs) at its stable step. Dense: a bed of',
+      'brick layers of straight chains under gravity, 63 layers deep at every size (2D: 1,000 chains 16 across,',
+      'periodic along the bed; 10,000 and 100,000 chains are 10 and 100 copies side by side of the 1,000-chain bed',
+      'as it came to rest, with its contact memory; 3D: 1,000 chains in a box); dilute: chains in flight at ~1 %',
+      'volume fraction. rms speed: the chains\' rms speed over sqrt(g d) (d the diameter) before and after the timed',
+      'steps; a bed counts as settled below 0.01. settled in: steps the 1,000-chain bed took to get there (at most',
+      'the warm-up given; "file" when read back from the run\'s 1,000-chain case).',
       'Each case times its steps three times in a row and the fastest stretch counts (this virtual machine\'s',
       'speed varies by up to 50 % from second to second); every stretch is in report.json. Impacts: contacts',
       'restituted per step (a pile at rest has none).',
       f"Targets: dense >= {targets['coreDense']:.0e}, dilute >= {targets['coreDilute']:.0e}, cost per segment-step flat within 15 % from 1,000 to 100,000 chains.", '',
-      '| case | model | dim | chains | segments | h [s] | segment-steps/s | ns/segment-step | contacts | PGS sweeps/step | impacts/step | peak memory [MB] |',
-      '|---|---|---|---|---|---|---|---|---|---|---|---|']
+      '| case | model | dim | chains | segments | h [s] | segment-steps/s | ns/segment-step | segment-seconds simulated per s | contacts | PGS sweeps/step | impacts/step | rms speed before, after | settled in | peak memory [MB] |',
+      '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|']
 for x in core:
+    dense = x['case'] == 'dense'
+    rms = f"{x['rmsSpeedBefore']:.2g}, {x['rmsSpeedAfter']:.2g}" if dense and 'rmsSpeedAfter' in x else '-'
+    settled = ('file' if x.get('bedFromFile') else str(x.get('settleSteps', '-'))) if dense else '-'
     md.append(f"| {x['case']} | {x.get('model', 'impulse')} | {x['dim']}D | {x['chains']} | {x['segments']} | {x.get('h', 1e-4):.2g} | "
-              f"{x['segmentStepsPerSecond']:.3g} | {x['nsPerSegmentStep']:.0f} | {x['meanContacts']:.0f} | "
-              f"{x['meanIterations']:.0f} | {g(x.get('meanImpacts'), '%.1f')} | {x.get('peakMemoryKB', 0)/1024:.0f} |")
+              f"{x['segmentStepsPerSecond']:.3g} | {x['nsPerSegmentStep']:.0f} | {x['segmentStepsPerSecond']*x.get('h', 1e-4):.3g} | {x['meanContacts']:.0f} | "
+              f"{x['meanIterations']:.0f} | {g(x.get('meanImpacts'), '%.1f')} | {rms} | {settled} | {x.get('peakMemoryKB', 0)/1024:.0f} |")
+md += ['', 'Segment-seconds simulated per second: segment-steps/s times the step, the throughput in simulated time',
+       '(the impulse model takes steps 25 times longer than Hertz-Mindlin\'s stable step).']
 md += ['', 'Growth of the cost per segment-step with size (2D):', '']
 for k, v in rep['scaling'].items():
     if v:

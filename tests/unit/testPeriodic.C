@@ -103,5 +103,24 @@ TEST(Periodic, PlaneAlongThePeriodIsMetOnce)
         }
         // and it lies still
         EXPECT_LT(c.velocity(2).norm(), 1e-3) << model;
+
+        // the contact memory's keys decode to its segments and the floor
+        const ChainSystem::ContactMemory m = sys.contactMemory();
+        int n = 0;
+        for (const auto* list : {&m.speculative, &m.impact, &m.history})
+        {
+            for (const auto& e : *list)
+            {
+                uint64_t a, b;
+                int f, shift;
+                ASSERT_TRUE(sys.decodeContactKey(e.first, a, b, f, shift)) << model;
+                EXPECT_LT(a, 5u);
+                EXPECT_EQ(b, 5u) << model;      // the floor, wall 0
+                EXPECT_EQ(shift, 0) << model;
+                EXPECT_EQ(ChainSystem::contactKey(a, b, f, shift), e.first) << model;
+                ++n;
+            }
+        }
+        EXPECT_GT(n, 0) << model;
     }
 }
