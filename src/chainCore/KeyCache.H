@@ -54,13 +54,37 @@ public:
         v_.emplace_back(key, value);
     }
 
-    //- Sort by key, the first of equal keys kept
+    //- Sort by key, the first of equal keys kept. Into a second array kept
+    //  with its capacity, as is the sort's permutation: std::stable_sort's
+    //  and std::inplace_merge's buffers were allocated anew by every call,
+    //  which at a million contacts the allocator hands back to the kernel
+    //  and faults in again
     void finish()
     {
         if (sorted_) return;
-        auto less = [](const Entry& a, const Entry& b) { return a.first < b.first; };
-        if (run_) std::inplace_merge(v_.begin(), v_.begin() + run_, v_.end(), less);
-        else std::stable_sort(v_.begin(), v_.end(), less);
+        const size_t n = v_.size();
+        tmp_.clear();
+        tmp_.reserve(n);
+        if (run_)
+        {
+            // two sorted runs merged, the first run's entry first of equals
+            size_t i = 0, j = run_;
+            while (i < run_ && j < n)
+            {
+                tmp_.push_back(v_[j].first < v_[i].first ? v_[j++] : v_[i++]);
+            }
+            while (i < run_) tmp_.push_back(v_[i++]);
+            while (j < n) tmp_.push_back(v_[j++]);
+        }
+        else
+        {
+            // by key, then by place: a stable order
+            perm_.resize(n);
+            for (size_t k = 0; k < n; ++k) perm_[k] = {v_[k].first, k};
+            std::sort(perm_.begin(), perm_.end());
+            for (const auto& e : perm_) tmp_.push_back(v_[e.second]);
+        }
+        v_.swap(tmp_);
         v_.erase
         (
             std::unique
@@ -95,6 +119,8 @@ public:
 private:
 
     std::vector<Entry> v_;
+    std::vector<Entry> tmp_;                        // finish()'s scratch
+    std::vector<std::pair<uint64_t, size_t>> perm_; // finish()'s scratch
     bool sorted_ = true;
     size_t run_ = 0;        // start of a second sorted run, 0: none
 };
