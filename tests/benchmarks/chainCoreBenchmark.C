@@ -49,6 +49,16 @@ static long peakMemoryKB()
     return -1;
 }
 
+// chain c moved by d, its shape and speeds kept
+static void translate(Chain& c, const Vec3& d)
+{
+    std::vector<Quat> q;
+    for (int i = 0; i < c.nSegments(); ++i) q.push_back(c.orientation(i));
+    const VecX u = c.speeds();
+    c.setConfiguration(c.start() + d, q);
+    c.setSpeeds(u);
+}
+
 static std::string finiteOrNull(double x)
 {
     if (!std::isfinite(x)) return "null";
@@ -157,12 +167,7 @@ int main(int argc, char** argv)
         {
             const double x = cs[k].massCentre()(0);
             if (x >= 0 && x < period) continue;
-            Chain& c = S.chains()[k];
-            std::vector<Quat> q;
-            for (int i = 0; i < c.nSegments(); ++i) q.push_back(c.orientation(i));
-            const VecX u = c.speeds();
-            c.setConfiguration(c.start() - std::floor(x/period)*period*Vec3::UnitX(), q);
-            c.setSpeeds(u);
+            translate(S.chains()[k], -std::floor(x/period)*period*Vec3::UnitX());
         }
     };
     auto advance = [&](ChainSystem& S)
@@ -318,11 +323,7 @@ int main(int argc, char** argv)
                 for (const Chain& c0 : sys->chains())
                 {
                     Chain c = c0;
-                    std::vector<Quat> q;
-                    for (int i = 0; i < c.nSegments(); ++i) q.push_back(c.orientation(i));
-                    const VecX u = c.speeds();
-                    c.setConfiguration(c.start() + Vec3(k*W, 0, 0), q);
-                    c.setSpeeds(u);
+                    translate(c, Vec3(k*W, 0, 0));
                     big->addChain(c);
                 }
             }
