@@ -1156,9 +1156,10 @@ void ChainSystem::warmStart
     std::vector<Contact>& cs, const KeyCache& cache
 )
 {
+    size_t hint = 0;
     for (Contact& c : cs)
     {
-        const Vec3* it = cache.find(c.key);
+        const Vec3* it = cache.find(c.key, hint);
         if (!it) continue;
         Vec3 l = *it;
         l(0) = std::max(l(0), c.lo);
@@ -1179,7 +1180,7 @@ void ChainSystem::store
     {
         if (c.lambda(0) > 0) cache.insert(c.key, c.lambda);
     }
-    cache.finish();
+    cache.finish(strayKeys());
 }
 
 
@@ -1202,6 +1203,7 @@ void ChainSystem::softContactForces()
     history.reserve(contacts_.size());
     stats_.maxOverlap = 0;
     int n = 0;
+    size_t hint = 0;
     for (const Contact& c : contacts_)
     {
         if (c.gap >= 0) continue;
@@ -1233,7 +1235,7 @@ void ChainSystem::softContactForces()
         s.rEff = rEff;
         s.dt = stats_.h;
         Vec3 hist = Vec3::Zero();
-        if (const Vec3* it = history_.find(c.key))
+        if (const Vec3* it = history_.find(c.key, hint))
         {
             hist = *it - it->dot(c.n)*c.n;      // rotate into the tangent plane
         }
@@ -1254,7 +1256,7 @@ void ChainSystem::softContactForces()
             B.contactTorque()[c.sb] -= (c.pB - B.centre(c.sb)).cross(F);
         }
     }
-    history.finish();
+    history.finish(strayKeys());
     history_.swap(history);
     stats_.nContacts = n;
 }

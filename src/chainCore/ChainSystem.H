@@ -146,6 +146,15 @@ public:
         return shift == 0 ? k : k ^ (uint64_t(shift + 64)*0x9E3779B97F4A7C15ULL);
     }
 
+    //- Keys from here up are not in the order of their contacts' segments
+    //  (the periodic pairs' hashed keys but for one in nSegments/2^28):
+    //  the contact memory sets them aside when it sorts
+    uint64_t strayKeys() const
+    {
+        const uint64_t n = uint64_t(nSegments());
+        return n < (uint64_t(1) << 28) ? n << 36 : uint64_t(-1);
+    }
+
     //- Back from a key of this system: false when no shift code of its
     //  periodic directions gives segments a < nSegments() and b below
     //  nSegments() + the number of walls
