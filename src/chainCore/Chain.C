@@ -291,6 +291,32 @@ Vec3 Chain::pointVelocity(int i, const Vec3& p) const
 }
 
 
+void Chain::segmentVelocities(Vec3* v, Vec3* w) const
+{
+    // pointVelocity's sum over the segments j, split: segments before i
+    // reach it through their whole length (L_j t_j - b_j), segment i
+    // through p - start_i - b_i, the segments after (free root only)
+    // through -b_j
+    const int N = nSegments();
+    const bool free = (root_ == RootCondition::free);
+    Vec3 after = Vec3::Zero();          // sum over j of w_j x (-b_j), free root
+    for (int j = 0; j < N; ++j)
+    {
+        w[j] = omegaOf(j);
+        if (free) after -= w[j].cross(b_[j]);
+    }
+    Vec3 before = v0();                 // v0 + sum over j < i of w_j x L_j t_j
+    Vec3 upTo = Vec3::Zero();           // sum over j <= i of w_j x (-b_j)
+    for (int i = 0; i < N; ++i)
+    {
+        upTo -= w[i].cross(b_[i]);
+        v[i] = before + (free ? after : upTo)
+             + w[i].cross(c_[i] - segmentStart(i));
+        before += w[i].cross(seg_[i].length*t_[i]);
+    }
+}
+
+
 Vec3 Chain::velocity(int i) const
 {
     return pointVelocity(i, c_[i]);

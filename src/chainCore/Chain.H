@@ -134,6 +134,10 @@ public:
         Vec3 velocity(int i) const;           // of the segment centre
         Vec3 omega(int i) const;              // of segment i
         Vec3 pointVelocity(int i, const Vec3& p) const;
+        //- Every segment's centre velocity into v and angular velocity into
+        //  w (nSegments each), in O(nSegments): the point velocity of p on
+        //  segment i is then v[i] + w[i] x (p - centre(i))
+        void segmentVelocities(Vec3* v, Vec3* w) const;
         Vec3 massCentre() const;
 
         //- Fastest point of the chain (bound): max over segments of

@@ -147,6 +147,7 @@ void ChainSystem::replaceChains
     remap(impactCache_);
     remap(history_);
     contacts_.clear();
+    softContacts_.clear();
     chains_ = std::move(chains);
     indexDirty_ = true;
     dirty_ = true;
@@ -159,6 +160,7 @@ void ChainSystem::clearContactMemory()
     impactCache_.clear();
     history_.clear();
     contacts_.clear();
+    softContacts_.clear();
 }
 
 
@@ -646,35 +648,48 @@ void ChainSystem::narrowPhase(double maxGap, std::vector<Contact>& out) const
 }
 
 
-void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) const
+template<class Visit>
+void ChainSystem::forEachContact(double maxGap, Visit&& visit) const
 {
-    out.clear();
     const uint64_t nSeg = owner_.size();
 
     // Each segment's capsule box grown by half the gap on every side: two
     // capsules within maxGap have overlapping boxes, so a pair whose boxes
     // do not overlap is skipped before the exact closest points (most of
     // the broad phase's neighbours in a loose lattice or a bed)
-    // (all boxes first when segments have a candidate each or more, as
-    // in a bed; else each candidate's two, as in a dilute cloud)
-    auto box = [&](size_t k, Vec3& l, Vec3& u)
+    // (all segments' ends and boxes first, in the order of the segments,
+    // when segments have a candidate each or more, as in a bed: the pairs
+    // then read them from one array, not from their chains; else each
+    // candidate's two, as in a dilute cloud)
+    auto ends = [&](size_t k, Vec3& a, Vec3& b, double& r)
     {
         const Chain& C = chains_[owner_[k].first];
         const int i = owner_[k].second;
-        const Vec3 a = C.segmentStart(i), b = C.segmentEnd(i);
-        const Vec3 grow = Vec3::Constant(C.segment(i).radius() + 0.5*maxGap);
-        l = a.cwiseMin(b) - grow;
-        u = a.cwiseMax(b) + grow;
+        a = C.segmentStart(i);
+        b = C.segmentEnd(i);
+        r = C.segment(i).radius();
+    };
+    auto box = [&](const SegmentEnds& g, Vec3& l, Vec3& u)
+    {
+        const Vec3 grow = Vec3::Constant(g.r + 0.5*maxGap);
+        l = g.a.cwiseMin(g.b) - grow;
+        u = g.a.cwiseMax(g.b) + grow;
     };
     auto& lo = boxLo_;
     auto& hi = boxHi_;
+    auto& geo = segEnds_;
     const bool allBoxes =
         candidates_.size() + wallCandidates_.size() >= owner_.size();
     if (allBoxes)
     {
-        lo.resize(owner_.size());
-        hi.resize(owner_.size());
-        for (size_t k = 0; k < owner_.size(); ++k) box(k, lo[k], hi[k]);
+        lo.resize(nSeg);
+        hi.resize(nSeg);
+        geo.resize(nSeg);
+        for (size_t k = 0; k < nSeg; ++k)
+        {
+            ends(k, geo[k].a, geo[k].b, geo[k].r);
+            box(geo[k], lo[k], hi[k]);
+        }
     }
     // face boxes: kept from the broad phase, moving faces' taken now
     for (size_t k = 0; k < walls_.size() && k < faceLo_.size(); ++k)
@@ -695,6 +710,8 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
     };
 
     GeometricContact gc[2];
+    PointContact pc;
+    SegmentEnds ga, gb;
     for (const Candidate& cd : candidates_)
     {
         const Vec3 S = shiftOf(cd.shift);
@@ -704,79 +721,107 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
         }
         else
         {
+            ends(cd.a, ga.a, ga.b, ga.r);
+            ends(cd.b, gb.a, gb.b, gb.r);
             Vec3 la, ha, lb, hb;
-            box(cd.a, la, ha);
-            box(cd.b, lb, hb);
+            box(ga, la, ha);
+            box(gb, lb, hb);
             if (apart(la, ha, lb + S, hb + S)) continue;
         }
-        const auto& oa = owner_[cd.a];
-        const auto& ob = owner_[cd.b];
-        const Chain& A = chains_[oa.first];
-        const Chain& B = chains_[ob.first];
-        const double rA = A.segment(oa.second).radius();
-        const double rB = B.segment(ob.second).radius();
+        const SegmentEnds& A = allBoxes ? geo[cd.a] : ga;
+        const SegmentEnds& B = allBoxes ? geo[cd.b] : gb;
         const int n = segmentPairContacts
         (
-            A.segmentStart(oa.second), A.segmentEnd(oa.second), rA,
-            B.segmentStart(ob.second) + S, B.segmentEnd(ob.second) + S, rB,
-            maxGap, p_.dim, gc
+            A.a, A.b, A.r, B.a + S, B.b + S, B.r, maxGap, p_.dim, gc
         );
         for (int k = 0; k < n; ++k)
         {
-            Contact& c = out.emplace_back();
-            c.ca = oa.first; c.sa = oa.second;
-            c.cb = ob.first; c.sb = ob.second;
-            c.feature = gc[k].feature;
-            c.key = contactKey(cd.a, cd.b, c.feature, cd.shift);
-            c.n = gc[k].normal;
+            pc.a = cd.a;
+            pc.b = cd.b;
+            pc.wall = false;
+            pc.feature = gc[k].feature;
+            pc.key = contactKey(cd.a, cd.b, pc.feature, cd.shift);
+            pc.n = gc[k].normal;
             // both bodies take the impulse at one point, the middle of the
             // gap, so that friction conserves angular momentum exactly
             // (on B: the same point of its periodic image, taken back)
-            c.pA = 0.5*((gc[k].pA - rA*c.n) + (gc[k].pB + rB*c.n));
-            c.pB = c.pA - S;
-            c.gap = gc[k].gap;
-            c.weight = 1.0/n;
+            pc.pA = 0.5*((gc[k].pA - A.r*pc.n) + (gc[k].pB + B.r*pc.n));
+            pc.pB = pc.pA - S;
+            pc.gap = gc[k].gap;
+            pc.weight = 1.0/n;
+            visit(pc);
         }
     }
     for (const WallCandidate& wc : wallCandidates_)
     {
         const Vec3 S = shiftOf(wc.shift);
         const Wall& W = walls_[wc.wall];
+        if (!allBoxes) ends(wc.seg, ga.a, ga.b, ga.r);
+        const SegmentEnds& A = allBoxes ? geo[wc.seg] : ga;
         if (W.kind() == Wall::Kind::face)
         {
             // the face's box against the capsule's, grown by the whole gap
             const Vec3 g = Vec3::Constant(0.5*maxGap);
             Vec3 la, ha;
             if (allBoxes) { la = lo[wc.seg]; ha = hi[wc.seg]; }
-            else box(wc.seg, la, ha);
+            else box(A, la, ha);
             if (apart(la + S - g, ha + S + g, faceLo_[wc.wall], faceHi_[wc.wall]))
             {
                 continue;
             }
         }
-        const auto& oa = owner_[wc.seg];
-        const Chain& A = chains_[oa.first];
-        const double rA = A.segment(oa.second).radius();
-        const int n = walls_[wc.wall].contacts
+        const int n = W.contacts
         (
-            A.segmentStart(oa.second) + S, A.segmentEnd(oa.second) + S, rA, maxGap,
-            p_.dim, oa.second == 0, gc
+            A.a + S, A.b + S, A.r, maxGap, p_.dim, owner_[wc.seg].second == 0, gc
         );
         for (int k = 0; k < n; ++k)
         {
-            Contact& c = out.emplace_back();
-            c.ca = oa.first; c.sa = oa.second;
-            c.cb = -1; c.sb = int(wc.wall);
-            c.feature = gc[k].feature;
-            c.key = contactKey(wc.seg, nSeg + wc.wall, c.feature, wc.shift);
-            c.n = gc[k].normal;
+            pc.a = wc.seg;
+            pc.b = wc.wall;
+            pc.wall = true;
+            pc.feature = gc[k].feature;
+            pc.key = contactKey(wc.seg, nSeg + wc.wall, pc.feature, wc.shift);
+            pc.n = gc[k].normal;
             // on the segment: its image's point, taken back
-            c.pA = gc[k].pA - rA*c.n - S;
-            c.pB = gc[k].pB;
-            c.gap = gc[k].gap;
-            c.weight = 1.0/n;
+            pc.pA = gc[k].pA - A.r*pc.n - S;
+            pc.pB = gc[k].pB;
+            pc.gap = gc[k].gap;
+            pc.weight = 1.0/n;
+            visit(pc);
         }
     }
+}
+
+
+void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) const
+{
+    out.clear();
+    forEachContact
+    (
+        maxGap,
+        [&](const PointContact& pc)
+        {
+            Contact& c = out.emplace_back();
+            const auto& oa = owner_[pc.a];
+            c.ca = oa.first; c.sa = oa.second;
+            if (pc.wall)
+            {
+                c.cb = -1; c.sb = int(pc.b);
+            }
+            else
+            {
+                const auto& ob = owner_[pc.b];
+                c.cb = ob.first; c.sb = ob.second;
+            }
+            c.feature = pc.feature;
+            c.key = pc.key;
+            c.n = pc.n;
+            c.pA = pc.pA;
+            c.pB = pc.pB;
+            c.gap = pc.gap;
+            c.weight = pc.weight;
+        }
+    );
 }
 
 
@@ -1188,77 +1233,109 @@ void ChainSystem::store
 
 void ChainSystem::softContactForces()
 {
-    for (Chain& c : chains_)
-    {
-        for (auto& f : c.contactForce()) f.setZero();
-        for (auto& t : c.contactTorque()) t.setZero();
-    }
     findCandidates(0.0);
-    // forces summed in the candidates' order (by segment, whenever the
-    // list was searched)
-    narrowPhaseUnsorted(0.0, contacts_);
+    // each segment's motion, in the order of the segments: the contacts
+    // read it from one array (a chain's point velocity sums over all its
+    // segments; here once per segment, not twice per contact)
+    const size_t nSeg = owner_.size();
+    segMotion_.resize(nSeg);
+    segForce_.assign(nSeg, Vec3::Zero());
+    segTorque_.assign(nSeg, Vec3::Zero());
+    for (size_t k = 0; k < chains_.size(); ++k)
+    {
+        const Chain& C = chains_[k];
+        const int n = C.nSegments();
+        vScratch_.resize(size_t(n));
+        wScratch_.resize(size_t(n));
+        C.segmentVelocities(vScratch_.data(), wScratch_.data());
+        SegmentMotion* m = segMotion_.data() + chainFirst_[k];
+        for (int i = 0; i < n; ++i)
+        {
+            const SegmentProperties& sp = C.segment(i);
+            m[i] = {C.centre(i), vScratch_[size_t(i)], wScratch_[size_t(i)], sp.mass(), sp.radius()};
+        }
+    }
 
     KeyCache& history = historyNew_;
     history.clear();
-    history.reserve(contacts_.size());
+    history.reserve(softContacts_.size());
+    softContacts_.clear();
     stats_.maxOverlap = 0;
-    int n = 0;
+    int nTouch = 0;
     size_t hint = 0;
-    for (const Contact& c : contacts_)
-    {
-        if (c.gap >= 0) continue;
-        ++n;
-        Chain& A = chains_[c.ca];
-        const SegmentProperties& sA = A.segment(c.sa);
-        Vec3 vB;
-        double mEff, rEff;
-        if (c.cb >= 0)
+    // forces summed in the candidates' order (by segment, whenever the
+    // list was searched)
+    forEachContact
+    (
+        0.0,
+        [&](const PointContact& c)
         {
-            const Chain& B = chains_[c.cb];
-            const SegmentProperties& sB = B.segment(c.sb);
-            vB = B.pointVelocity(c.sb, c.pB);
-            mEff = sA.mass()*sB.mass()/(sA.mass() + sB.mass());
-            rEff = sA.radius()*sB.radius()/(sA.radius() + sB.radius());
-        }
-        else
-        {
-            vB = walls_[c.sb].velocityAt(c.pB);
-            mEff = sA.mass();
-            rEff = sA.radius();
-        }
-        const Vec3 rel = A.pointVelocity(c.sa, c.pA) - vB;
-        SoftContactState s;
-        s.overlap = -c.gap;
-        s.vn = rel.dot(c.n);
-        s.vt = rel - s.vn*c.n;
-        s.mEff = mEff;
-        s.rEff = rEff;
-        s.dt = stats_.h;
-        Vec3 hist = Vec3::Zero();
-        if (const Vec3* it = history_.find(c.key, hint))
-        {
-            hist = *it - it->dot(c.n)*c.n;      // rotate into the tangent plane
-        }
-        double Fn;
-        Vec3 Ft;
-        model_->force(s, hist, Fn, Ft);
-        history.insert(c.key, hist);
-        stats_.maxOverlap = std::max(stats_.maxOverlap, -c.gap);
+            softContacts_.push_back({c.a, c.b, c.wall});
+            if (c.gap >= 0) return;
+            ++nTouch;
+            const SegmentMotion& A = segMotion_[c.a];
+            const Vec3 rA = c.pA - A.c;
+            Vec3 vB;
+            double mEff, rEff;
+            if (!c.wall)
+            {
+                const SegmentMotion& B = segMotion_[c.b];
+                vB = B.v + B.w.cross(c.pB - B.c);
+                mEff = A.m*B.m/(A.m + B.m);
+                rEff = A.r*B.r/(A.r + B.r);
+            }
+            else
+            {
+                vB = walls_[c.b].velocityAt(c.pB);
+                mEff = A.m;
+                rEff = A.r;
+            }
+            const Vec3 rel = A.v + A.w.cross(rA) - vB;
+            SoftContactState st;
+            st.overlap = -c.gap;
+            st.vn = rel.dot(c.n);
+            st.vt = rel - st.vn*c.n;
+            st.mEff = mEff;
+            st.rEff = rEff;
+            st.dt = stats_.h;
+            Vec3 hist = Vec3::Zero();
+            if (const Vec3* it = history_.find(c.key, hint))
+            {
+                hist = *it - it->dot(c.n)*c.n;      // rotate into the tangent plane
+            }
+            double Fn;
+            Vec3 Ft;
+            model_->force(st, hist, Fn, Ft);
+            history.insert(c.key, hist);
+            stats_.maxOverlap = std::max(stats_.maxOverlap, -c.gap);
 
-        // a line contact resolved at n points shares one contact's force
-        const Vec3 F = c.weight*(Fn*c.n + Ft);
-        A.contactForce()[c.sa] += F;
-        A.contactTorque()[c.sa] += (c.pA - A.centre(c.sa)).cross(F);
-        if (c.cb >= 0)
-        {
-            Chain& B = chains_[c.cb];
-            B.contactForce()[c.sb] -= F;
-            B.contactTorque()[c.sb] -= (c.pB - B.centre(c.sb)).cross(F);
+            // a line contact resolved at n points shares one contact's force
+            const Vec3 F = c.weight*(Fn*c.n + Ft);
+            segForce_[c.a] += F;
+            segTorque_[c.a] += rA.cross(F);
+            if (!c.wall)
+            {
+                segForce_[c.b] -= F;
+                segTorque_[c.b] -= (c.pB - segMotion_[c.b].c).cross(F);
+            }
         }
-    }
+    );
     history.finish(strayKeys());
     history_.swap(history);
-    stats_.nContacts = n;
+    stats_.nContacts = nTouch;
+
+    for (size_t k = 0; k < chains_.size(); ++k)
+    {
+        Chain& C = chains_[k];
+        const size_t first = size_t(chainFirst_[k]);
+        auto& F = C.contactForce();
+        auto& T = C.contactTorque();
+        for (int i = 0; i < C.nSegments(); ++i)
+        {
+            F[size_t(i)] = segForce_[first + size_t(i)];
+            T[size_t(i)] = segTorque_[first + size_t(i)];
+        }
+    }
 }
 
 
@@ -1727,6 +1804,20 @@ std::vector<std::vector<int>> ChainSystem::contactCounts() const
 {
     std::vector<std::vector<int>> n(chains_.size());
     for (size_t k = 0; k < chains_.size(); ++k) n[k].assign(chains_[k].nSegments(), 0);
+    if (!model_->impulsive())
+    {
+        for (const SoftContact& c : softContacts_)
+        {
+            const auto& oa = owner_[c.a];
+            ++n[size_t(oa.first)][size_t(oa.second)];
+            if (!c.wall)
+            {
+                const auto& ob = owner_[c.b];
+                ++n[size_t(ob.first)][size_t(ob.second)];
+            }
+        }
+        return n;
+    }
     for (const Contact& c : contacts_)
     {
         ++n[c.ca][c.sa];

@@ -342,6 +342,25 @@ private:
     void searchCandidates(double maxGap);
     void narrowPhase(double maxGap, std::vector<Contact>& out) const;
     void narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) const;
+    //- A contact of the narrow phase: segments a and b (global; b: the
+    //  wall's index for a wall), at pA on a and pB on b
+    struct PointContact
+    {
+        uint32_t a = 0, b = 0;
+        bool wall = false;
+        int feature = 0;
+        uint64_t key = 0;
+        Vec3 n, pA, pB;
+        double gap = 0, weight = 1;
+    };
+    //- visit(const PointContact&) for each contact within maxGap of the
+    //  candidates, pairs then walls, in the candidates' order
+    template<class Visit> void forEachContact(double maxGap, Visit&& visit) const;
+    struct SegmentEnds { Vec3 a, b; double r; };
+    //- A segment's centre, centre velocity, angular velocity, mass, radius
+    struct SegmentMotion { Vec3 c, v, w; double m, r; };
+    //- A soft contact's segments (contactCounts)
+    struct SoftContact { uint32_t a, b; bool wall; };
     void buildRows(std::vector<Contact>& cs);
     Vec3 localVelocity(const Contact& c) const;
     void applyImpulse(const Contact& c, const Vec3& dLambda);
@@ -423,6 +442,10 @@ private:
     std::vector<char> chainMark_;                // chainsOf's marks
     mutable std::vector<std::pair<double, uint32_t>> heightScratch_;
     mutable std::vector<Vec3> boxLo_, boxHi_;       // capsule boxes (narrow phase)
+    mutable std::vector<SegmentEnds> segEnds_;      // (narrow phase)
+    std::vector<SegmentMotion> segMotion_;          // (soft contacts)
+    std::vector<Vec3> segForce_, segTorque_, vScratch_, wScratch_;
+    std::vector<SoftContact> softContacts_;
     mutable std::vector<Vec3> faceLo_, faceHi_;     // face walls' boxes, by wall
     VecX uHalf_;                    // scratch of the kick
     std::vector<VecX> uSave_;

@@ -6,7 +6,7 @@
 // momentum, its angular momentum and its energy (the centripetal and
 // gyroscopic terms of the generalized forces do no work and exert no net
 // torque). Any number of segments, 2D and 3D, every root condition and the
-// rigid limit.
+// rigid limit. All segments' velocities at once match the point velocities.
 
 #include "TestHelpers.H"
 #include <random>
@@ -117,4 +117,37 @@ TEST(MassMatrix, FreeFlightKeepsMomentumAndEnergy)
         EXPECT_NEAR(e.kineticEnergy(), E0, 1e-5*E0) << "dim " << int(dim) << ", N " << N;
         EXPECT_LT(sys.maxJointError(), 1e-9);
     }
+}
+
+
+TEST(MassMatrix, SegmentVelocitiesAreThePointVelocities)
+{
+    // all segments' velocities at once (what the soft contacts read) give
+    // at the ends and the centre of every segment the point velocity of
+    // the lever sums over the chain (pointVelocity), to rounding
+    std::mt19937 rng(5);
+    int n = 0;
+    for (const Dimension dim : {Dimension::two, Dimension::three})
+    for (const int N : {1, 2, 3, 5, 9})
+    for (const RootCondition root : {RootCondition::free, RootCondition::pinned, RootCondition::clamped})
+    for (const bool rigid : {false, true})
+    {
+        const Chain c = randomChain(dim, N, root, rigid, rng);
+        std::vector<Vec3> v(static_cast<size_t>(N)), w(static_cast<size_t>(N));
+        c.segmentVelocities(v.data(), w.data());
+        const double scale = c.maxPointSpeed();
+        for (int i = 0; i < N; ++i)
+        {
+            EXPECT_LT((w[size_t(i)] - c.omega(i)).norm(), 1e-14*(1 + c.omega(i).norm()));
+            for (const Vec3& p : {c.segmentStart(i), c.centre(i), c.segmentEnd(i)})
+            {
+                const Vec3 vp = v[size_t(i)] + w[size_t(i)].cross(p - c.centre(i));
+                EXPECT_LT((vp - c.pointVelocity(i, p)).norm(), 1e-12*scale)
+                    << "dim " << int(dim) << ", N " << N << ", root " << int(root)
+                    << ", rigid " << rigid << ", segment " << i;
+            }
+        }
+        ++n;
+    }
+    EXPECT_EQ(n, 60);
 }
