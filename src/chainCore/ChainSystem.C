@@ -649,7 +649,7 @@ void ChainSystem::narrowPhase(double maxGap, std::vector<Contact>& out) const
 
 
 template<class Visit>
-void ChainSystem::forEachContact(double maxGap, Visit&& visit) const
+void ChainSystem::forEachContact(double maxGap, Visit&& visit, bool endsTaken) const
 {
     const uint64_t nSeg = owner_.size();
 
@@ -663,6 +663,11 @@ void ChainSystem::forEachContact(double maxGap, Visit&& visit) const
     // candidate's two, as in a dilute cloud)
     auto ends = [&](size_t k, Vec3& a, Vec3& b, double& r)
     {
+        if (endsTaken)
+        {
+            a = segEnds_[k].a; b = segEnds_[k].b; r = segEnds_[k].r;
+            return;
+        }
         const Chain& C = chains_[owner_[k].first];
         const int i = owner_[k].second;
         a = C.segmentStart(i);
@@ -684,10 +689,10 @@ void ChainSystem::forEachContact(double maxGap, Visit&& visit) const
     {
         lo.resize(nSeg);
         hi.resize(nSeg);
-        geo.resize(nSeg);
+        if (!endsTaken) geo.resize(nSeg);
         for (size_t k = 0; k < nSeg; ++k)
         {
-            ends(k, geo[k].a, geo[k].b, geo[k].r);
+            if (!endsTaken) ends(k, geo[k].a, geo[k].b, geo[k].r);
             box(geo[k], lo[k], hi[k]);
         }
     }
@@ -1231,30 +1236,57 @@ void ChainSystem::store
 
 // * * * * * * * * * * * * * * * Soft contacts  * * * * * * * * * * * * * * //
 
-void ChainSystem::softContactForces()
+void ChainSystem::takeSegments(size_t k, double& d2)
 {
-    findCandidates(0.0);
-    // each segment's motion, in the order of the segments: the contacts
-    // read it from one array (a chain's point velocity sums over all its
-    // segments; here once per segment, not twice per contact)
+    const Chain& C = chains_[k];
+    const int n = C.nSegments();
+    const size_t first = size_t(chainFirst_[k]);
+    vScratch_.resize(size_t(n));
+    wScratch_.resize(size_t(n));
+    C.segmentVelocities(vScratch_.data(), wScratch_.data());
+    for (int i = 0; i < n; ++i)
+    {
+        const SegmentProperties& sp = C.segment(i);
+        const size_t j = first + size_t(i);
+        segEnds_[j] = {C.segmentStart(i), C.segmentEnd(i), sp.radius()};
+        segMotion_[j] = {C.centre(i), vScratch_[size_t(i)], wScratch_[size_t(i)], sp.mass(), sp.radius()};
+        if (candValid_) d2 = std::max(d2, (C.centre(i) - centres_[j]).squaredNorm());
+    }
+}
+
+
+void ChainSystem::handContactForces(size_t k)
+{
+    Chain& C = chains_[k];
+    const size_t first = size_t(chainFirst_[k]);
+    auto& F = C.contactForce();
+    auto& T = C.contactTorque();
+    for (int i = 0; i < C.nSegments(); ++i)
+    {
+        F[size_t(i)] = segForce_[first + size_t(i)];
+        T[size_t(i)] = segTorque_[first + size_t(i)];
+    }
+}
+
+
+void ChainSystem::softContactForces(bool taken, double d2)
+{
+    // each segment's ends and motion, in the order of the segments: the
+    // contacts read them from arrays, not from their chains (a chain's
+    // point velocity sums over all its segments; here once per segment,
+    // not twice per contact). Taken by the caller with the drift, while
+    // each chain is in cache, or here
     const size_t nSeg = owner_.size();
-    segMotion_.resize(nSeg);
+    if (!taken)
+    {
+        segEnds_.resize(nSeg);
+        segMotion_.resize(nSeg);
+        d2 = candValid_ ? 0.0 : -1.0;
+        for (size_t k = 0; k < chains_.size(); ++k) takeSegments(k, d2);
+    }
+    findCandidates(0.0, d2);
     segForce_.assign(nSeg, Vec3::Zero());
     segTorque_.assign(nSeg, Vec3::Zero());
-    for (size_t k = 0; k < chains_.size(); ++k)
-    {
-        const Chain& C = chains_[k];
-        const int n = C.nSegments();
-        vScratch_.resize(size_t(n));
-        wScratch_.resize(size_t(n));
-        C.segmentVelocities(vScratch_.data(), wScratch_.data());
-        SegmentMotion* m = segMotion_.data() + chainFirst_[k];
-        for (int i = 0; i < n; ++i)
-        {
-            const SegmentProperties& sp = C.segment(i);
-            m[i] = {C.centre(i), vScratch_[size_t(i)], wScratch_[size_t(i)], sp.mass(), sp.radius()};
-        }
-    }
 
     KeyCache& history = historyNew_;
     history.clear();
@@ -1318,31 +1350,24 @@ void ChainSystem::softContactForces()
                 segForce_[c.b] -= F;
                 segTorque_[c.b] -= (c.pB - segMotion_[c.b].c).cross(F);
             }
-        }
+        },
+        true
     );
     history.finish(strayKeys());
     history_.swap(history);
     stats_.nContacts = nTouch;
-
-    for (size_t k = 0; k < chains_.size(); ++k)
-    {
-        Chain& C = chains_[k];
-        const size_t first = size_t(chainFirst_[k]);
-        auto& F = C.contactForce();
-        auto& T = C.contactTorque();
-        for (int i = 0; i < C.nSegments(); ++i)
-        {
-            F[size_t(i)] = segForce_[first + size_t(i)];
-            T[size_t(i)] = segTorque_[first + size_t(i)];
-        }
-    }
 }
 
 
 void ChainSystem::computeAccelerations()
 {
-    if (!model_->impulsive()) softContactForces();
-    for (Chain& c : chains_) c.computeAcceleration(p_.gravity);
+    const bool soft = !model_->impulsive();
+    if (soft) softContactForces();
+    for (size_t k = 0; k < chains_.size(); ++k)
+    {
+        if (soft) handContactForces(k);
+        chains_[k].computeAcceleration(p_.gravity);
+    }
 }
 
 
@@ -1564,12 +1589,17 @@ double ChainSystem::substep(double hMax)
     // warm in cache from its drift to its kick.
     if (!impulsive)
     {
-        for (Chain& c : chains_)
+        segEnds_.resize(owner_.size());
+        segMotion_.resize(owner_.size());
+        double d2 = candValid_ ? 0.0 : -1.0;
+        for (size_t k = 0; k < chains_.size(); ++k)
         {
+            Chain& c = chains_[k];
             c.speedsRef() += 0.5*h*c.acceleration();
             c.drift(h);
+            takeSegments(k, d2);
         }
-        softContactForces();
+        softContactForces(true, d2);
     }
     VecX& uHalf = uHalf_;
     size_t nextPseudo = 0;
@@ -1590,6 +1620,7 @@ double ChainSystem::substep(double hMax)
                 ++nextPseudo;
             }
         }
+        if (!impulsive) handContactForces(k);
         c.computeAcceleration(p_.gravity);
         uHalf = c.speeds();
         c.speedsRef() = uHalf + 0.5*h*c.acceleration();

@@ -355,7 +355,9 @@ private:
     };
     //- visit(const PointContact&) for each contact within maxGap of the
     //  candidates, pairs then walls, in the candidates' order
-    template<class Visit> void forEachContact(double maxGap, Visit&& visit) const;
+    //  (endsTaken: segEnds_ holds every segment's ends)
+    template<class Visit>
+    void forEachContact(double maxGap, Visit&& visit, bool endsTaken = false) const;
     struct SegmentEnds { Vec3 a, b; double r; };
     //- A segment's centre, centre velocity, angular velocity, mass, radius
     struct SegmentMotion { Vec3 c, v, w; double m, r; };
@@ -384,7 +386,15 @@ private:
     template<int NR> int solveT(std::vector<Contact>& cs, bool friction);
     void warmStart(std::vector<Contact>& cs, const KeyCache& cache);
     void store(const std::vector<Contact>& cs, KeyCache& cache) const;
-    void softContactForces();
+    //- The soft contacts' forces and torques on every segment, into
+    //  segForce_ and segTorque_. taken: the caller has taken every chain's
+    //  segments (takeSegments), d2 their largest squared displacement
+    void softContactForces(bool taken = false, double d2 = -1);
+    //- Chain k's segments' ends and motion into segEnds_ and segMotion_,
+    //  d2 raised to their centres' squared displacements since the search
+    void takeSegments(size_t k, double& d2);
+    //- Chain k's contact forces and torques from segForce_, segTorque_
+    void handContactForces(size_t k);
     //- The chains of the contacts cs, sorted, each once
     void chainsOf(const std::vector<Contact>& cs, std::vector<int>& out);
     double detectionGap(double h, double vMax) const;
