@@ -1206,10 +1206,14 @@ void ChainSystem::warmStart
     std::vector<Contact>& cs, const KeyCache& cache
 )
 {
-    size_t hint = 0;
+    // by bisection: the contacts come in the order of their heights, and
+    // a walk from the last one found (find(key, hint)) would start each
+    // search from a cold place in the memory, where the bisections of the
+    // whole share their first levels in cache (100,000-chain bed: a fifth
+    // of the step's time)
     for (Contact& c : cs)
     {
-        const Vec3* it = cache.find(c.key, hint);
+        const Vec3* it = cache.find(c.key);
         if (!it) continue;
         Vec3 l = *it;
         l(0) = std::max(l(0), c.lo);
