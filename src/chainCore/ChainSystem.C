@@ -3,6 +3,7 @@
 \*---------------------------------------------------------------------------*/
 
 #include "ChainSystem.H"
+#include <cstring>
 #include <tuple>
 #include <algorithm>
 #include <cmath>
@@ -625,24 +626,60 @@ void ChainSystem::narrowPhase(double maxGap, std::vector<Contact>& out) const
     // Contacts ordered by height against gravity: the solver sweeps them
     // up and down in memory order, and support propagates through a stack
     const Vec3 up = p_.gravity.norm() > 0 ? Vec3(-p_.gravity.normalized()) : Vec3::UnitY();
+    // by a radix sort of the heights' bits, taken to an unsigned order
+    // (O(n): a comparison sort was a tenth of a dense impulse step at
+    // 1,000 chains, and grew with log n)
+    const size_t n = out.size();
     auto& h = heightScratch_;
-    h.resize(out.size());
-    for (size_t k = 0; k < out.size(); ++k) h[k] = {out[k].pA.dot(up), uint32_t(k)};
+    auto& t = heightScratch2_;
+    h.resize(n);
+    t.resize(n);
+    for (size_t k = 0; k < n; ++k)
+    {
+        const double y = out[k].pA.dot(up) + 0.0;       // -0 is +0
+        uint64_t b;
+        std::memcpy(&b, &y, sizeof b);
+        b = (b >> 63) ? ~b : (b | (uint64_t(1) << 63));
+        h[k] = {b, uint32_t(k)};
+    }
+    // stable passes of 11 bits, the least significant first; a pass whose
+    // digit is the same for all (the exponent's, in a bed) is skipped
+    std::vector<size_t>& count = radixCount_;
+    constexpr uint64_t mask = 0x7FF;
+    for (int shift = 0; shift < 64; shift += 11)
+    {
+        count.assign(mask + 2, 0);
+        for (const auto& e : h) ++count[((e.first >> shift) & mask) + 1];
+        bool one = false;
+        for (size_t d = 1; d <= mask + 1; ++d) one = one || count[d] == n;
+        if (one) continue;
+        for (size_t d = 1; d <= mask + 1; ++d) count[d] += count[d - 1];
+        for (const auto& e : h) t[count[(e.first >> shift) & mask]++] = e;
+        h.swap(t);
+    }
     // equal heights (a fibre lying on a floor) in the order of their keys,
     // not of the broad phase's cells, which depend on all the chains: a
     // cluster is then resolved alike whatever else the system holds
-    std::sort
-    (
-        h.begin(), h.end(),
-        [&](const std::pair<double, uint32_t>& a, const std::pair<double, uint32_t>& b)
+    for (size_t i = 0; i < n;)
+    {
+        size_t j = i + 1;
+        while (j < n && h[j].first == h[i].first) ++j;
+        if (j - i > 1)
         {
-            if (a.first != b.first) return a.first < b.first;
-            return out[a.second].key < out[b.second].key;
+            std::sort
+            (
+                h.begin() + i, h.begin() + j,
+                [&](const std::pair<uint64_t, uint32_t>& a, const std::pair<uint64_t, uint32_t>& b)
+                {
+                    return out[a.second].key < out[b.second].key;
+                }
+            );
         }
-    );
+        i = j;
+    }
     auto& sorted = sortScratch_;
     sorted.clear();
-    sorted.reserve(out.size());
+    sorted.reserve(n);
     for (const auto& e : h) sorted.push_back(out[e.second]);
     out.swap(sorted);
 }

@@ -450,7 +450,8 @@ private:
     std::vector<double> approachScratch_;
     mutable std::vector<Contact> sortScratch_;
     std::vector<char> chainMark_;                // chainsOf's marks
-    mutable std::vector<std::pair<double, uint32_t>> heightScratch_;
+    mutable std::vector<std::pair<uint64_t, uint32_t>> heightScratch_, heightScratch2_;
+    mutable std::vector<size_t> radixCount_;
     mutable std::vector<Vec3> boxLo_, boxHi_;       // capsule boxes (narrow phase)
     mutable std::vector<SegmentEnds> segEnds_;      // (narrow phase)
     std::vector<SegmentMotion> segMotion_;          // (soft contacts)
