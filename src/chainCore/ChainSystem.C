@@ -1290,7 +1290,7 @@ void ChainSystem::takeSegments(size_t k, double& d2)
         const SegmentProperties& sp = C.segment(i);
         const size_t j = first + size_t(i);
         segEnds_[j] = {C.segmentStart(i), C.segmentEnd(i), sp.radius()};
-        segMotion_[j] = {C.centre(i), vScratch_[size_t(i)], wScratch_[size_t(i)], sp.mass(), sp.radius()};
+        segMotion_[j] = {C.centre(i), vScratch_[size_t(i)], wScratch_[size_t(i)], sp.mass()};
         if (candValid_) d2 = std::max(d2, (C.centre(i) - centres_[j]).squaredNorm());
     }
 }
@@ -1355,13 +1355,14 @@ void ChainSystem::softContactForces(bool taken, double d2)
                 const SegmentMotion& B = segMotion_[c.b];
                 vB = B.v + B.w.cross(c.pB - B.c);
                 mEff = A.m*B.m/(A.m + B.m);
-                rEff = A.r*B.r/(A.r + B.r);
+                const double rA = segEnds_[c.a].r, rB = segEnds_[c.b].r;
+                rEff = rA*rB/(rA + rB);
             }
             else
             {
                 vB = walls_[c.b].velocityAt(c.pB);
                 mEff = A.m;
-                rEff = A.r;
+                rEff = segEnds_[c.a].r;
             }
             const Vec3 rel = A.v + A.w.cross(rA) - vB;
             SoftContactState st;

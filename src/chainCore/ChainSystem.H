@@ -359,8 +359,9 @@ private:
     template<class Visit>
     void forEachContact(double maxGap, Visit&& visit, bool endsTaken = false) const;
     struct SegmentEnds { Vec3 a, b; double r; };
-    //- A segment's centre, centre velocity, angular velocity, mass, radius
-    struct SegmentMotion { Vec3 c, v, w; double m, r; };
+    //- A segment's centre, centre velocity, angular velocity and mass (its
+    //  radius is in SegmentEnds)
+    struct SegmentMotion { Vec3 c, v, w; double m; };
     //- A soft contact's segments (contactCounts)
     struct SoftContact { uint32_t a, b; bool wall; };
     void buildRows(std::vector<Contact>& cs);
