@@ -19,7 +19,9 @@
 // than deep, or 632 layers deep, would take far longer to come to rest than
 // a benchmark runs.) warmup: the most steps the 1,000-chain bed may take to
 // settle (it stops earlier once the chains' rms speed is below 1 % of
-// sqrt(g d), checked every 50 steps); bed: a file that keeps the settled
+// sqrt(g d), checked every 50 steps; a soft model's bed has its speeds
+// damped as well, over all but the last 5,000 of those steps, and is
+// checked only after that); bed: a file that keeps the settled
 // 1,000-chain bed for the next run of the same model (read when present).
 // The copies move exactly as the bed they copy, so runs of one model at
 // every size that time the same number of steps time the same motion.
@@ -284,10 +286,25 @@ int main(int argc, char** argv)
             // settle with a converged solver (200 sweeps a pass: a stack
             // settled by fewer compresses while it does)
             sys->setSolver(200, p.tolerance);
+            // a spring-dashpot bed rings on for long (its dashpots damp
+            // the slow rocking of a layer on its springs little): the
+            // chains' speeds are damped too, with a time of sqrt(d/g), for
+            // all but the last 5,000 steps, and the bed is taken once it
+            // is at rest without that damping (the pile found is a pile
+            // of the model: at rest, the damping has no speed to act on)
+            const bool soft = model != "impulse";
+            const long damped = soft ? std::max(0L, warmup - 5000) : 0;
+            const double damp = std::exp(-h/std::sqrt(s.diameter/g));
             while (settleSteps < warmup)
             {
                 advance(*sys);
                 ++settleSteps;
+                if (settleSteps < damped)
+                {
+                    for (Chain& c : sys->chains()) c.setSpeeds(damp*c.speeds());
+                    sys->markDirty();
+                    continue;
+                }
                 if (settleSteps >= 100 && settleSteps % 50 == 0 && rmsSpeed(*sys) < 0.01*vScale) break;
             }
             sys->setSolver(p.maxIterations, p.tolerance);
