@@ -5,6 +5,7 @@
 #include "ChainSystem.H"
 #include <cstring>
 #include <tuple>
+#include <type_traits>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -1035,6 +1036,75 @@ int ChainSystem::solve(std::vector<Contact>& cs, bool friction)
 }
 
 
+namespace
+{
+
+// One projected Gauss-Seidel update of a contact row (solveT): the
+// relative velocity from the chains' speeds, the normal impulse projected
+// on [lo, inf), the tangential one on the friction cone, the change applied
+// to the speeds; returns the largest velocity change. NA, NB: the chains'
+// speed lengths when fixed at compile time (-1: the row's)
+template<int NR, int NA, int NB, class Row>
+inline double relaxRow(Row& r, const double mu)
+{
+    const int nA = (NA >= 0) ? NA : r.nA;
+    const int nB = (NB >= 0) ? NB : r.nB;
+    double v[NR];
+    for (int k = 0; k < NR; ++k) v[k] = -r.vW[k];
+    for (int j = 0; j < nA; ++j)
+        for (int k = 0; k < NR; ++k) v[k] += r.JA[k + NR*j]*r.uA[j];
+    for (int j = 0; j < nB; ++j)
+        for (int k = 0; k < NR; ++k) v[k] -= r.JB[k + NR*j]*r.uB[j];
+
+    double d[NR];
+    const double ln = std::max(r.lo, r.lambda[0] - (v[0] - r.target)*r.invWn);
+    d[0] = ln - r.lambda[0];
+    const double cap = mu*ln;
+    if (NR == 2)
+    {
+        const double vt = v[1] + r.W[1]*d[0];
+        double lt = (cap > 0) ? r.lambda[1] - vt*r.iT[0] : 0.0;
+        lt = std::max(-cap, std::min(cap, lt));
+        d[1] = lt - r.lambda[1];
+    }
+    else
+    {
+        const double vt1 = v[1] + r.W[1]*d[0];
+        const double vt2 = v[NR - 1] + r.W[NR - 1]*d[0];
+        double l1 = 0, l2 = 0;
+        if (cap > 0)
+        {
+            l1 = r.lambda[1] - (r.iT[0]*vt1 + r.iT[1]*vt2);
+            l2 = r.lambda[NR - 1] - (r.iT[2]*vt1 + r.iT[3]*vt2);
+            const double ln2 = std::sqrt(l1*l1 + l2*l2);
+            if (ln2 > cap) { l1 *= cap/ln2; l2 *= cap/ln2; }
+        }
+        d[1] = l1 - r.lambda[1];
+        d[NR - 1] = l2 - r.lambda[NR - 1];
+    }
+    bool any = false;
+    for (int k = 0; k < NR; ++k) { any = any || d[k] != 0; r.lambda[k] += d[k]; }
+    if (!any) return 0;
+
+    for (int k = 0; k < NR; ++k)
+    {
+        if (d[k] == 0) continue;
+        for (int j = 0; j < nA; ++j) r.uA[j] += r.KA[j + nA*k]*d[k];
+        for (int j = 0; j < nB; ++j) r.uB[j] -= r.KB[j + nB*k]*d[k];
+    }
+    double maxdv = 0;
+    for (int a = 0; a < NR; ++a)
+    {
+        double dv = 0;
+        for (int b = 0; b < NR; ++b) dv += r.W[a + NR*b]*d[b];
+        maxdv = std::max(maxdv, std::abs(dv));
+    }
+    return maxdv;
+}
+
+} // End namespace
+
+
 template<int NR>
 int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
 {
@@ -1145,70 +1215,55 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
         [&](size_t a, size_t b) { return islandKey_[a] < islandKey_[b]; }
     );
 
+    // the chains' speeds all of one length (fibres alike): the sweeps'
+    // loops over them fixed at compile time for the usual ones
+    int dofs = touched_.empty() ? -1 : chains_[touched_[0]].nDofs();
+    for (const int ch : touched_)
+    {
+        if (chains_[ch].nDofs() != dofs) { dofs = -1; break; }
+    }
+    const double tol = p_.tolerance;
+    const int maxIt = p_.maxIterations;
+    auto sweeps = [&](size_t b0, size_t ni, auto nDofs)
+    {
+        constexpr int D = decltype(nDofs)::value;
+        int it = 0;
+        for (; it < maxIt; ++it)
+        {
+            double maxdv = 0;
+            for (size_t kk = 0; kk < ni; ++kk)
+            {
+                Row& r = rows[order_[b0 + ((it % 2 == 0) ? kk : ni - 1 - kk)]];
+                double dv;
+                if constexpr (D > 0)
+                {
+                    dv = (r.nB == 0) ? relaxRow<NR, D, 0>(r, mu) : relaxRow<NR, D, D>(r, mu);
+                }
+                else
+                {
+                    dv = relaxRow<NR, -1, -1>(r, mu);
+                }
+                maxdv = std::max(maxdv, dv);
+            }
+            if (maxdv < tol) { ++it; break; }
+        }
+        return it;
+    };
+
     int itMax = 0;
     for (size_t b0 = 0; b0 < nc;)
     {
     size_t b1 = b0 + 1;
     while (b1 < nc && islandKey_[order_[b1]] == islandKey_[order_[b0]]) ++b1;
     const size_t ni = b1 - b0;
-    int it = 0;
-    for (; it < p_.maxIterations; ++it)
+    int it;
+    switch (dofs)
     {
-        double maxdv = 0;
-        for (size_t kk = 0; kk < ni; ++kk)
-        {
-            Row& r = rows[order_[b0 + ((it % 2 == 0) ? kk : ni - 1 - kk)]];
-            double v[NR];
-            for (int k = 0; k < NR; ++k) v[k] = -r.vW[k];
-            for (int j = 0; j < r.nA; ++j)
-                for (int k = 0; k < NR; ++k) v[k] += r.JA[k + NR*j]*r.uA[j];
-            for (int j = 0; j < r.nB; ++j)
-                for (int k = 0; k < NR; ++k) v[k] -= r.JB[k + NR*j]*r.uB[j];
-
-            double d[NR];
-            const double ln = std::max(r.lo, r.lambda[0] - (v[0] - r.target)*r.invWn);
-            d[0] = ln - r.lambda[0];
-            const double cap = mu*ln;
-            if (NR == 2)
-            {
-                const double vt = v[1] + r.W[1]*d[0];
-                double lt = (cap > 0) ? r.lambda[1] - vt*r.iT[0] : 0.0;
-                lt = std::max(-cap, std::min(cap, lt));
-                d[1] = lt - r.lambda[1];
-            }
-            else
-            {
-                const double vt1 = v[1] + r.W[1]*d[0];
-                const double vt2 = v[NR - 1] + r.W[NR - 1]*d[0];
-                double l1 = 0, l2 = 0;
-                if (cap > 0)
-                {
-                    l1 = r.lambda[1] - (r.iT[0]*vt1 + r.iT[1]*vt2);
-                    l2 = r.lambda[NR - 1] - (r.iT[2]*vt1 + r.iT[3]*vt2);
-                    const double ln2 = std::sqrt(l1*l1 + l2*l2);
-                    if (ln2 > cap) { l1 *= cap/ln2; l2 *= cap/ln2; }
-                }
-                d[1] = l1 - r.lambda[1];
-                d[NR - 1] = l2 - r.lambda[NR - 1];
-            }
-            bool any = false;
-            for (int k = 0; k < NR; ++k) { any = any || d[k] != 0; r.lambda[k] += d[k]; }
-            if (!any) continue;
-
-            for (int k = 0; k < NR; ++k)
-            {
-                if (d[k] == 0) continue;
-                for (int j = 0; j < r.nA; ++j) r.uA[j] += r.KA[j + r.nA*k]*d[k];
-                for (int j = 0; j < r.nB; ++j) r.uB[j] -= r.KB[j + r.nB*k]*d[k];
-            }
-            for (int a = 0; a < NR; ++a)
-            {
-                double dv = 0;
-                for (int b = 0; b < NR; ++b) dv += r.W[a + NR*b]*d[b];
-                maxdv = std::max(maxdv, std::abs(dv));
-            }
-        }
-        if (maxdv < p_.tolerance) { ++it; break; }
+        case 4: it = sweeps(b0, ni, std::integral_constant<int, 4>()); break;
+        case 5: it = sweeps(b0, ni, std::integral_constant<int, 5>()); break;
+        case 6: it = sweeps(b0, ni, std::integral_constant<int, 6>()); break;
+        case 12: it = sweeps(b0, ni, std::integral_constant<int, 12>()); break;
+        default: it = sweeps(b0, ni, std::integral_constant<int, -1>()); break;
     }
     itMax = std::max(itMax, it);
     // the island's work, its contacts times its sweeps, on their segments
