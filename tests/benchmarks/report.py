@@ -11,7 +11,27 @@ src, out = sys.argv[1], sys.argv[2]
 quick = '--quick' in sys.argv
 here = os.path.dirname(os.path.abspath(out))
 items = [json.loads(l) for l in open(src) if l.strip()]
-core = [x['row'] for x in items if x['kind'] == 'core']
+core = []
+for x in items:
+    if x['kind'] != 'core':
+        continue
+    # a case timed in more than one round: the fastest counts, every
+    # round's figure kept with it (and how the first round's bed settled)
+    r = x['row']
+    same = [c for c in core if all(c.get(k) == r.get(k) for k in ('case', 'dim', 'model', 'chains'))]
+    if not same:
+        r['rounds'] = [r['nsPerSegmentStep']]
+        core.append(r)
+        continue
+    c = same[0]
+    rounds = c['rounds'] + [r['nsPerSegmentStep']]
+    if r['nsPerSegmentStep'] < c['nsPerSegmentStep']:
+        for k in ('settleSteps', 'bedFromFile'):
+            if k in c:
+                r[k] = c[k]
+        core[core.index(c)] = r
+        c = r
+    c['rounds'] = rounds
 tool = {x['row'].get('tool'): x['row'] for x in items if x['kind'] in ('liggghts', 'yade', 'dpmfoam')}
 cpu = subprocess.run(['sh', '-c', "grep -m1 'model name' /proc/cpuinfo | cut -d: -f2"],
                      capture_output=True, text=True).stdout.strip()
@@ -82,18 +102,20 @@ md = ['# chainFoam benchmarks', '',
       'steps; a bed counts as settled below 0.01. settled in: steps the 1,000-chain bed took to get there (at most',
       'the warm-up given; "file" when read back from the run\'s 1,000-chain case).',
       'Each case times its steps three times in a row and the fastest stretch counts (this virtual machine\'s',
-      'speed varies by up to 50 % from second to second); every stretch is in report.json. Impacts: contacts',
-      'restituted per step (a pile at rest has none).',
+      'speed varies by up to 50 % from second to second); every stretch is in report.json. The 2D cases run in two',
+      'rounds, the sizes in turn (the speed also changes for minutes at a time: sizes timed at different speeds',
+      'would show a growth of the cost that is not there); the faster round counts, rounds: ns/segment-step of each.',
+      'Impacts: contacts restituted per step (a pile at rest has none).',
       f"Targets: dense >= {targets['coreDense']:.0e}, dilute >= {targets['coreDilute']:.0e}, cost per segment-step flat within 15 % from 1,000 to 100,000 chains.", '',
-      '| case | model | dim | chains | segments | h [s] | segment-steps/s | ns/segment-step | segment-seconds simulated per s | contacts | PGS sweeps/step | impacts/step | rms speed before, after | settled in | peak memory [MB] |',
-      '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|']
+      '| case | model | dim | chains | segments | h [s] | segment-steps/s | ns/segment-step | segment-seconds simulated per s | contacts | PGS sweeps/step | impacts/step | rms speed before, after | settled in | peak memory [MB] | rounds [ns] |',
+      '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|']
 for x in core:
     dense = x['case'] == 'dense'
     rms = f"{x['rmsSpeedBefore']:.2g}, {x['rmsSpeedAfter']:.2g}" if dense and 'rmsSpeedAfter' in x else '-'
     settled = ('file' if x.get('bedFromFile') else str(x.get('settleSteps', '-'))) if dense else '-'
     md.append(f"| {x['case']} | {x.get('model', 'impulse')} | {x['dim']}D | {x['chains']} | {x['segments']} | {x.get('h', 1e-4):.2g} | "
               f"{x['segmentStepsPerSecond']:.3g} | {x['nsPerSegmentStep']:.0f} | {x['segmentStepsPerSecond']*x.get('h', 1e-4):.3g} | {x['meanContacts']:.0f} | "
-              f"{x['meanIterations']:.0f} | {g(x.get('meanImpacts'), '%.1f')} | {rms} | {settled} | {x.get('peakMemoryKB', 0)/1024:.0f} |")
+              f"{x['meanIterations']:.0f} | {g(x.get('meanImpacts'), '%.1f')} | {rms} | {settled} | {x.get('peakMemoryKB', 0)/1024:.0f} | {', '.join('%.0f' % r for r in x['rounds'])} |")
 md += ['', 'Segment-seconds simulated per second: segment-steps/s times the step, the throughput in simulated time',
        '(the impulse model takes steps 25 times longer than Hertz-Mindlin\'s stable step).']
 md += ['', 'Growth of the cost per segment-step with size (2D):', '']

@@ -77,17 +77,19 @@ void Foam::chainHalo::build()
 }
 
 
-bool Foam::chainHalo::near
+Foam::scalar Foam::chainHalo::distance
 (
     const Chain& c,
     const label q,
-    const scalar reach
+    const scalar far,
+    const scalar enough
 ) const
 {
-    if (bounds_[q].empty()) return false;
+    scalar d = GREAT;
+    if (bounds_[q].empty()) return d;
     boundBox bb(bounds_[q]);
-    bb.min() -= vector::uniform(reach);
-    bb.max() += vector::uniform(reach);
+    bb.min() -= vector::uniform(far);
+    bb.max() += vector::uniform(far);
     const pointField& pts = mesh_.points();
     const faceList& fs = mesh_.faces();
     for (int i = 0; i < c.nSegments(); ++i)
@@ -98,16 +100,18 @@ bool Foam::chainHalo::near
             if (!bb.contains(p)) continue;
             for (const label facei : faces_[q])
             {
-                if (fs[facei].nearestPoint(p, pts).distance() < reach) return true;
+                d = min(d, fs[facei].nearestPoint(p, pts).distance());
+                if (d < enough) return d;
             }
             for (const pointField& f : theirFaces_[q])
             {
                 const face fi(identity(f.size()));
-                if (fi.nearestPoint(p, f).distance() < reach) return true;
+                d = min(d, fi.nearestPoint(p, f).distance());
+                if (d < enough) return d;
             }
         }
     }
-    return false;
+    return d;
 }
 
 
@@ -130,14 +134,21 @@ Foam::label Foam::chainHalo::exchange
     scalar V = 0;
     forAll(speed, k) V = max(V, speed[k]);
     reduce(V, maxOp<scalar>());
+    // (each candidate's distance, found once: the nearest of its points
+    // within the larger reach, or the first within base + v_k dt, which
+    // passes both tests)
     List<DynamicList<label>> candidates(procs_.size());
+    List<DynamicList<scalar>> distances(procs_.size());
     scalarList vOut(procs_.size(), scalar(0)), vIn(procs_.size(), scalar(0));
     forAll(procs_, q)
     {
         for (size_t k = 0; k < owned.size(); ++k)
         {
-            if (!near(owned[k], q, base + (speed[k] + V)*dt)) continue;
+            const scalar reach = base + (speed[k] + V)*dt;
+            const scalar d = distance(owned[k], q, reach, base + speed[k]*dt);
+            if (!(d < reach)) continue;
             candidates[q].append(label(k));
+            distances[q].append(d);
             vOut[q] = max(vOut[q], speed[k]);
         }
     }
@@ -165,9 +176,10 @@ Foam::label Foam::chainHalo::exchange
         DynamicList<label> send;
         DynamicList<label> ids;
         std::vector<double> data;
-        for (const label k : candidates[q])
+        forAll(candidates[q], i)
         {
-            if (!near(owned[k], q, base + (speed[k] + vIn[q])*dt)) continue;
+            const label k = candidates[q][i];
+            if (!(distances[q][i] < base + (speed[k] + vIn[q])*dt)) continue;
             send.append(k);
             ids.append(ownedIds[k]);
             owned[k].pack(data);

@@ -76,7 +76,16 @@ class chainHalo
     //- Ghosts received from each neighbour: first system index and count
     labelList recvStart_, recvCount_;
 
-    bool near(const chainCore::Chain& c, label q, scalar reach) const;
+    //- The smallest distance of the chain's segment ends and centres from
+    //  the faces towards neighbour q, GREAT if none is within far; the
+    //  first found within enough (< far) is returned at once
+    scalar distance
+    (
+        const chainCore::Chain& c,
+        label q,
+        scalar far,
+        scalar enough
+    ) const;
 
 public:
 
