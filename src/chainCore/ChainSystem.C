@@ -870,6 +870,56 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
 
 // * * * * * * * * * * * * * * * Impulse solver  * * * * * * * * * * * * * * //
 
+namespace
+{
+
+// A contact's rows for one of its chains (buildRows): J = (R^T G) rows
+// 0..NR-1 (NR x n, column major), K = M^-1 J^T (n x NR), W += J K; plain
+// loops into the arena, the chain's speed length n fixed at compile time
+// when N > 0
+template<int NR, int N>
+inline void fillContactRows
+(
+    const Eigen::Matrix<double, 3, 3>& Rt,
+    const Mat3X& Gm,
+    const double* Mi,
+    double* J,
+    double* K,
+    Mat3& W,
+    const int nRun
+)
+{
+    const int n = (N > 0) ? N : nRun;
+    for (int j = 0; j < n; ++j)
+    {
+        for (int k = 0; k < NR; ++k)
+        {
+            J[k + NR*j] = Rt(k, 0)*Gm(0, j) + Rt(k, 1)*Gm(1, j) + Rt(k, 2)*Gm(2, j);
+        }
+    }
+    for (int k = 0; k < NR; ++k)
+    {
+        for (int j = 0; j < n; ++j)
+        {
+            double sum = 0;
+            for (int m = 0; m < n; ++m) sum += Mi[j + n*m]*J[k + NR*m];
+            K[j + n*k] = sum;
+        }
+    }
+    for (int a = 0; a < NR; ++a)
+    {
+        for (int b = 0; b < NR; ++b)
+        {
+            double sum = 0;
+            for (int j = 0; j < n; ++j) sum += J[a + NR*j]*K[j + n*b];
+            W(a, b) += sum;
+        }
+    }
+}
+
+} // End namespace
+
+
 void ChainSystem::buildRows(std::vector<Contact>& cs)
 {
     const bool two = (p_.dim == Dimension::two);
@@ -914,32 +964,24 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
         {
             double* J = arena_.data() + offJ;
             double* K = arena_.data() + offK;
-            for (int j = 0; j < n; ++j)
+            const double* Mi = C.inverseMass().data();
+            auto rows = [&](auto nr, auto nDofs)
             {
-                for (int k = 0; k < nr; ++k)
-                {
-                    J[k + nr*j] = Rt(k, 0)*Gm(0, j) + Rt(k, 1)*Gm(1, j) + Rt(k, 2)*Gm(2, j);
-                }
-            }
-            const MatX& Mi = C.inverseMass();
-            for (int k = 0; k < nr; ++k)
+                fillContactRows<decltype(nr)::value, decltype(nDofs)::value>(Rt, Gm, Mi, J, K, W, n);
+            };
+            auto sized = [&](auto nr)
             {
-                for (int j = 0; j < n; ++j)
+                switch (n)
                 {
-                    double sum = 0;
-                    for (int m = 0; m < n; ++m) sum += Mi(j, m)*J[k + nr*m];
-                    K[j + n*k] = sum;
+                    case 4: rows(nr, std::integral_constant<int, 4>()); break;
+                    case 5: rows(nr, std::integral_constant<int, 5>()); break;
+                    case 6: rows(nr, std::integral_constant<int, 6>()); break;
+                    case 12: rows(nr, std::integral_constant<int, 12>()); break;
+                    default: rows(nr, std::integral_constant<int, -1>()); break;
                 }
-            }
-            for (int a = 0; a < nr; ++a)
-            {
-                for (int b = 0; b < nr; ++b)
-                {
-                    double sum = 0;
-                    for (int j = 0; j < n; ++j) sum += J[a + nr*j]*K[j + n*b];
-                    W(a, b) += sum;
-                }
-            }
+            };
+            if (two) sized(std::integral_constant<int, 2>());
+            else sized(std::integral_constant<int, 3>());
         };
 
         const Chain& A = chains_[c.ca];
