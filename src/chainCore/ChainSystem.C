@@ -873,6 +873,23 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
 namespace
 {
 
+// f(std::integral_constant<int, n>()) for the chains' usual speed lengths
+// (2D fibres of 2, 3 or 4 segments, 3D of 3: loops fixed at compile time),
+// f(std::integral_constant<int, -1>()) for any other
+template<class F>
+inline void withDofs(const int n, F&& f)
+{
+    switch (n)
+    {
+        case 4: f(std::integral_constant<int, 4>()); break;
+        case 5: f(std::integral_constant<int, 5>()); break;
+        case 6: f(std::integral_constant<int, 6>()); break;
+        case 12: f(std::integral_constant<int, 12>()); break;
+        default: f(std::integral_constant<int, -1>()); break;
+    }
+}
+
+
 // A contact's rows for one of its chains (buildRows): J = (R^T G) rows
 // 0..NR-1 (NR x n, column major), K = M^-1 J^T (n x NR), W += J K; plain
 // loops into the arena, the chain's speed length n fixed at compile time
@@ -971,14 +988,7 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
             };
             auto sized = [&](auto nr)
             {
-                switch (n)
-                {
-                    case 4: rows(nr, std::integral_constant<int, 4>()); break;
-                    case 5: rows(nr, std::integral_constant<int, 5>()); break;
-                    case 6: rows(nr, std::integral_constant<int, 6>()); break;
-                    case 12: rows(nr, std::integral_constant<int, 12>()); break;
-                    default: rows(nr, std::integral_constant<int, -1>()); break;
-                }
+                withDofs(n, [&](auto nDofs) { rows(nr, nDofs); });
             };
             if (two) sized(std::integral_constant<int, 2>());
             else sized(std::integral_constant<int, 3>());
@@ -1298,15 +1308,8 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
     size_t b1 = b0 + 1;
     while (b1 < nc && islandKey_[order_[b1]] == islandKey_[order_[b0]]) ++b1;
     const size_t ni = b1 - b0;
-    int it;
-    switch (dofs)
-    {
-        case 4: it = sweeps(b0, ni, std::integral_constant<int, 4>()); break;
-        case 5: it = sweeps(b0, ni, std::integral_constant<int, 5>()); break;
-        case 6: it = sweeps(b0, ni, std::integral_constant<int, 6>()); break;
-        case 12: it = sweeps(b0, ni, std::integral_constant<int, 12>()); break;
-        default: it = sweeps(b0, ni, std::integral_constant<int, -1>()); break;
-    }
+    int it = 0;
+    withDofs(dofs, [&](auto nDofs) { it = sweeps(b0, ni, nDofs); });
     itMax = std::max(itMax, it);
     // the island's work, its contacts times its sweeps, on their segments
     stats_.contactSweeps += long(ni)*it;
