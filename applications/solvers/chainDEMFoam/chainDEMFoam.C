@@ -33,6 +33,7 @@ int main(int argc, char *argv[])
         "Pure DEM solver for flexible fibres (chains of rigid segments)."
     );
     argList::addOption("cloud", "name", "Cloud name (default chainCloud)");
+    chainCloud::keepFreedMemory();
 
 
     #include "setRootCaseLists.H"

@@ -46,6 +46,7 @@ int main(int argc, char *argv[])
         " flexible fibres (chains of rigid slender segments)."
     );
     argList::addOption("cloud", "name", "Cloud name (default chainCloud)");
+    chainCloud::keepFreedMemory();
 
     #include "postProcess.H"
 

@@ -4,6 +4,9 @@
 
 #include "chainCloud.H"
 #include <tuple>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include "chainInjectionModel.H"
 #include "chainCloudFunction.H"
 #include "chainForceModel.H"
@@ -1284,6 +1287,15 @@ void Foam::chainCloud::writeExits()
         }
     }
     os.flush();
+}
+
+
+void Foam::chainCloud::keepFreedMemory()
+{
+    #ifdef __GLIBC__
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    #endif
 }
 
 

@@ -216,6 +216,16 @@ public:
     //- Runtime type information
     TypeName("chainCloud");
 
+    //- Keep freed memory in the process (glibc: no trimming of the heap
+    //  below 1 GB, blocks up to 32 MB from the heap, not mapped afresh).
+    //  A chain cloud frees and takes again buffers of the same sizes every
+    //  step (the chains rebuilt from the parcels, a parallel run's ghosts,
+    //  the contact lists): given back to the kernel, their pages are
+    //  faulted in anew each time. The solvers call this first. Measured on
+    //  the drum on 2 ranks (2.6 -> 2.7 s, 5 runs each alternating): 4.65 to
+    //  5.40 s against 5.41 to 6.00 s, identical results
+    static void keepFreedMemory();
+
     //- Construct from mesh, reading <name>Properties and any chains
     //  present at the start time
     chainCloud
