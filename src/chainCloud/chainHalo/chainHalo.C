@@ -8,6 +8,7 @@
 #include "PstreamBuffers.H"
 #include "UIPstream.H"
 #include "UOPstream.H"
+#include "triPointRef.H"
 
 using namespace chainCore;
 
@@ -48,6 +49,8 @@ void Foam::chainHalo::build()
     faces_.setSize(np - 1);
     theirFaces_.setSize(np - 1);
     bounds_.setSize(np - 1);
+    faceTris_.setSize(np - 1);
+    tris_.setSize(np - 1);
     label k = 0;
     for (label q = 0; q < np; ++q)
     {
@@ -69,6 +72,38 @@ void Foam::chainHalo::build()
         }
         for (const pointField& f : theirFaces_[k]) bb.add(f);
         bounds_[k] = bb;
+
+        // their triangles, once
+        DynamicList<faceTriangles> ft;
+        DynamicList<FixedList<point, 3>> tris;
+        auto addFace = [&](const UList<point>& fp)
+        {
+            faceTriangles t;
+            t.centre = face(identity(fp.size())).centre(fp);
+            t.radius = 0;
+            for (const point& x : fp) t.radius = max(t.radius, mag(x - t.centre));
+            t.first = tris.size();
+            if (fp.size() == 3)
+            {
+                tris.append(FixedList<point, 3>({fp[0], fp[1], fp[2]}));
+            }
+            else
+            {
+                forAll(fp, i)
+                {
+                    tris.append(FixedList<point, 3>({fp[i], fp.fcValue(i), t.centre}));
+                }
+            }
+            t.n = tris.size() - t.first;
+            ft.append(t);
+        };
+        for (const label facei : faces_[k])
+        {
+            addFace(pointField(fs[facei].points(pts)));
+        }
+        for (const pointField& f : theirFaces_[k]) addFace(f);
+        faceTris_[k].transfer(ft);
+        tris_[k].transfer(tris);
         ++k;
     }
     send_.setSize(procs_.size());
@@ -90,23 +125,23 @@ Foam::scalar Foam::chainHalo::distance
     boundBox bb(bounds_[q]);
     bb.min() -= vector::uniform(far);
     bb.max() += vector::uniform(far);
-    const pointField& pts = mesh_.points();
-    const faceList& fs = mesh_.faces();
+    const List<faceTriangles>& ft = faceTris_[q];
+    const List<FixedList<point, 3>>& tris = tris_[q];
     for (int i = 0; i < c.nSegments(); ++i)
     {
         for (const Vec3& x : {c.segmentStart(i), c.centre(i), c.segmentEnd(i)})
         {
             const point p(x.x(), x.y(), x.z());
             if (!bb.contains(p)) continue;
-            for (const label facei : faces_[q])
+            for (const faceTriangles& f : ft)
             {
-                d = min(d, fs[facei].nearestPoint(p, pts).distance());
-                if (d < enough) return d;
-            }
-            for (const pointField& f : theirFaces_[q])
-            {
-                const face fi(identity(f.size()));
-                d = min(d, fi.nearestPoint(p, f).distance());
+                // no point of the face is nearer than its sphere
+                if (!(mag(p - f.centre) - f.radius < d)) continue;
+                for (label t = f.first; t < f.first + f.n; ++t)
+                {
+                    const FixedList<point, 3>& v = tris[t];
+                    d = min(d, triPointRef(v[0], v[1], v[2]).nearestPoint(p).distance());
+                }
                 if (d < enough) return d;
             }
         }

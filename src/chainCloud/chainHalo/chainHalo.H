@@ -70,6 +70,20 @@ class chainHalo
     List<List<pointField>> theirFaces_;
     List<boundBox> bounds_;
 
+        //- The faces towards each neighbour (ours and theirs), as the
+        //  triangles face::nearestPoint uses (a triangle as it is, a larger
+        //  face fanned about its centre), each face with the sphere about
+        //  its centre that holds it: a point farther from a face than the
+        //  nearest found so far skips its triangles
+        struct faceTriangles
+        {
+            point centre;
+            scalar radius;
+            label first, n;     // its triangles in tris_[q]
+        };
+        List<List<faceTriangles>> faceTris_;
+        List<List<FixedList<point, 3>>> tris_;
+
     //- Owned chains sent to each neighbour in the last exchange
     List<labelList> send_;
 
