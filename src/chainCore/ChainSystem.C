@@ -4,6 +4,8 @@
 
 #include "ChainSystem.H"
 #include <cstring>
+#include <iterator>
+#include <stdexcept>
 #include <tuple>
 #include <type_traits>
 #include <algorithm>
@@ -536,6 +538,7 @@ void ChainSystem::searchCandidates(double maxGap)
             if (i < nReal && j < nReal)
             {
                 if (ti == tj && (!self || j - i <= 1)) return;
+                if (exchange_ && !resolvesHere(int(ti), int(tj))) return;
                 candidates_.push_back({i, j, 0});
                 return;
             }
@@ -553,6 +556,7 @@ void ChainSystem::searchCandidates(double maxGap)
             b = im.first;
             if (b < a) { std::swap(a, b); code = -code; }
             if (segChain_[a] == segChain_[b]) return;
+            if (exchange_ && !resolvesHere(int(segChain_[a]), int(segChain_[b]))) return;
             candidates_.push_back({a, b, code});
         }
     );
@@ -596,6 +600,7 @@ void ChainSystem::searchCandidates(double maxGap)
     for (size_t m = 0; m < nItems; ++m)
     {
         const uint32_t k = m < nReal ? uint32_t(m) : images_[m - nReal].first;
+        if (exchange_ && !resolvesHere(int(segChain_[k]), -1)) continue;
         const int code = m < nReal ? 0 : images_[m - nReal].second;
         const Vec3& x = (*items)[m];
         grid_.forEachFace
@@ -1167,7 +1172,11 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
     // speeds are gathered into one flat array and each contact's hot data
     // into a compact row; both are scattered back at the end.
     const size_t nc = cs.size();
-    if (nc == 0) return 0;
+    if (nc == 0 && !exchange_) return 0;
+    if (exchange_ && !baseTaken_)
+    {
+        throw std::logic_error("ChainSystem::solve: an exchange needs beginShared() first");
+    }
     const double mu = friction ? p_.contact.friction : 0.0;
 
     // only the chains in contact are gathered: O(contacts), not O(chains)
@@ -1194,10 +1203,53 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
     // (the rows are kept by the system: no allocation per solve, which at
     // a million contacts the allocator would hand back to the kernel and
     // fault in again every time)
+    // With an exchange, a shared chain in contact on n > 1 processors
+    // has its mass split among them (Tonge, Benevolenski & Voroshilov,
+    // ACM TOG 31(4), 2012: mass splitting for parallel rigid bodies): each
+    // processor's rows see 1/n of its mass, and the copies take the mean of
+    // their speeds after each sweep, a Gauss-Seidel iteration of the whole
+    // that converges as a serial one does. Summing the copies' changes at
+    // full mass instead (a Jacobi iteration between processors) let a
+    // chain pressed from both sides take both corrections and a drum bed
+    // blow up. n: the processors holding contacts of the chain here
+    if (exchange_)
+    {
+        splitN_.assign(chains_.size(), 1);
+        for (const int k : sharedList_)
+        {
+            double* d = delta_.data() + deltaOffset_[size_t(k)];
+            std::fill(d, d + chains_[size_t(k)].nDofs(), 0.0);
+        }
+        for (const int k : touched_)
+        {
+            if (shared_[size_t(k)]) delta_[deltaOffset_[size_t(k)]] = 1;
+        }
+        exchange_->sumChanges
+        (
+            chains_, [&](int k) { return delta_.data() + deltaOffset_[size_t(k)]; }
+        );
+        for (const int k : sharedList_)
+        {
+            const int here = speedOffset_[size_t(k)] != size_t(-1) ? 1 : 0;
+            splitN_[size_t(k)] = std::max(1, here + int(std::lround(delta_[deltaOffset_[size_t(k)]])));
+        }
+    }
     using Row = SolverRow<NR>;
     std::vector<Row>& rows = solverRows<NR>();
     rows.resize(nc);
     const double* arena = arena_.data();
+    if (exchange_)
+    {
+        // room for the split chains' scaled K = n M^-1 J^T
+        size_t need = 0;
+        for (const Contact& c : cs)
+        {
+            if (splitN_[size_t(c.ca)] > 1) need += size_t(NR*c.nA);
+            if (c.nB > 0 && splitN_[size_t(c.cb)] > 1) need += size_t(NR*c.nB);
+        }
+        kSplit_.resize(need);
+    }
+    size_t kUsed = 0;
     for (size_t k = 0; k < nc; ++k)
     {
         const Contact& c = cs[k];
@@ -1214,6 +1266,32 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
             r.vW[a] = c.vWall(a);
         }
         r.lo = c.lo; r.target = c.target;
+        if (exchange_)
+        {
+            const int sA = splitN_[size_t(c.ca)];
+            const int sB = (c.nB > 0) ? splitN_[size_t(c.cb)] : 1;
+            if (sA > 1 || sB > 1)
+            {
+                // W = n_A J_A K_A + n_B J_B K_B with the scaled K
+                double W[NR*NR] = {};
+                auto part = [&](const double* J, const double*& K, const int n, const int s)
+                {
+                    if (s > 1)
+                    {
+                        double* Ks = kSplit_.data() + kUsed;
+                        kUsed += size_t(NR*n);
+                        for (int j = 0; j < NR*n; ++j) Ks[j] = s*K[j];
+                        K = Ks;
+                    }
+                    for (int a = 0; a < NR; ++a)
+                        for (int b = 0; b < NR; ++b)
+                            for (int j = 0; j < n; ++j) W[a + NR*b] += J[a + NR*j]*K[j + n*b];
+                };
+                part(r.JA, r.KA, r.nA, sA);
+                if (c.nB > 0) part(r.JB, r.KB, r.nB, sB);
+                for (int a = 0; a < NR*NR; ++a) r.W[a] = W[a];
+            }
+        }
         r.invWn = 1/r.W[0];
         if (NR == 2)
         {
@@ -1276,50 +1354,176 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
     }
     const double tol = p_.tolerance;
     const int maxIt = p_.maxIterations;
-    auto sweeps = [&](size_t b0, size_t ni, auto nDofs)
+    // one sweep of an island, forwards or (odd it) backwards
+    auto sweepOnce = [&](size_t b0, size_t ni, int it, auto nDofs)
     {
         constexpr int D = decltype(nDofs)::value;
+        double maxdv = 0;
+        for (size_t kk = 0; kk < ni; ++kk)
+        {
+            Row& r = rows[order_[b0 + ((it % 2 == 0) ? kk : ni - 1 - kk)]];
+            double dv;
+            if constexpr (D > 0)
+            {
+                dv = (r.nB == 0) ? relaxRow<NR, D, 0>(r, mu) : relaxRow<NR, D, D>(r, mu);
+            }
+            else
+            {
+                dv = relaxRow<NR, -1, -1>(r, mu);
+            }
+            maxdv = std::max(maxdv, dv);
+        }
+        return maxdv;
+    };
+    auto sweeps = [&](size_t b0, size_t ni, auto nDofs)
+    {
         int it = 0;
         for (; it < maxIt; ++it)
         {
-            double maxdv = 0;
-            for (size_t kk = 0; kk < ni; ++kk)
-            {
-                Row& r = rows[order_[b0 + ((it % 2 == 0) ? kk : ni - 1 - kk)]];
-                double dv;
-                if constexpr (D > 0)
-                {
-                    dv = (r.nB == 0) ? relaxRow<NR, D, 0>(r, mu) : relaxRow<NR, D, D>(r, mu);
-                }
-                else
-                {
-                    dv = relaxRow<NR, -1, -1>(r, mu);
-                }
-                maxdv = std::max(maxdv, dv);
-            }
-            if (maxdv < tol) { ++it; break; }
+            if (sweepOnce(b0, ni, it, nDofs) < tol) { ++it; break; }
         }
         return it;
     };
+    // the island's work, its contacts times its sweeps, on their segments
+    auto account = [&](size_t b0, size_t ni, int it)
+    {
+        stats_.contactSweeps += long(ni)*it;
+        for (size_t kk = 0; kk < ni; ++kk)
+        {
+            const Contact& c = cs[order_[b0 + kk]];
+            segWork_[size_t(chainFirst_[c.ca] + c.sa)] += it;
+            if (c.cb >= 0) segWork_[size_t(chainFirst_[c.cb] + c.sb)] += it;
+        }
+    };
+
+    // with an exchange, the islands that hold a shared chain are swept in
+    // step with the other processors, below
+    struct Pending { size_t b0, ni; int it; double last; bool done; };
+    std::vector<Pending> pending;
+    if (exchange_)
+    {
+        islandShared_.assign(touched_.size(), 0);
+        for (size_t t = 0; t < touched_.size(); ++t)
+        {
+            if (shared_[size_t(touched_[t])]) islandShared_[size_t(find(int(t)))] = 1;
+        }
+    }
 
     int itMax = 0;
     for (size_t b0 = 0; b0 < nc;)
     {
-    size_t b1 = b0 + 1;
-    while (b1 < nc && islandKey_[order_[b1]] == islandKey_[order_[b0]]) ++b1;
-    const size_t ni = b1 - b0;
-    int it = 0;
-    withDofs(dofs, [&](auto nDofs) { it = sweeps(b0, ni, nDofs); });
-    itMax = std::max(itMax, it);
-    // the island's work, its contacts times its sweeps, on their segments
-    stats_.contactSweeps += long(ni)*it;
-    for (size_t kk = 0; kk < ni; ++kk)
-    {
-        const Contact& c = cs[order_[b0 + kk]];
-        segWork_[size_t(chainFirst_[c.ca] + c.sa)] += it;
-        if (c.cb >= 0) segWork_[size_t(chainFirst_[c.cb] + c.sb)] += it;
+        size_t b1 = b0 + 1;
+        while (b1 < nc && islandKey_[order_[b1]] == islandKey_[order_[b0]]) ++b1;
+        const size_t ni = b1 - b0;
+        if (exchange_ && islandShared_[size_t(islandKey_[order_[b0]])])
+        {
+            pending.push_back({b0, ni, 0, 0.0, false});
+            b0 = b1;
+            continue;
+        }
+        int it = 0;
+        withDofs(dofs, [&](auto nDofs) { it = sweeps(b0, ni, nDofs); });
+        itMax = std::max(itMax, it);
+        account(b0, ni, it);
+        b0 = b1;
     }
-    b0 = b1;
+
+    if (exchange_)
+    {
+        // Each processor sweeps its own contacts of the shared islands, then
+        // the copies of each shared chain take the others' changes. An
+        // island stops when its last sweep changed less than the tolerance
+        // and no other processor changed its chains (as a serial island
+        // converges by itself); all stop when every island has
+        std::vector<int>& pendingOf = pendingOf_;   // root -> pending island
+        std::vector<int>& roots = roots_;
+        roots.resize(touched_.size());
+        for (size_t t = 0; t < touched_.size(); ++t) roots[t] = find(int(t));
+        pendingOf.assign(touched_.size(), -1);
+        for (size_t i = 0; i < pending.size(); ++i)
+        {
+            pendingOf[size_t(islandKey_[order_[pending[i].b0]])] = int(i);
+        }
+        auto speedsOf = [&](int k)
+        {
+            return speedOffset_[size_t(k)] != size_t(-1)
+                ? flat_.data() + speedOffset_[size_t(k)] : chains_[size_t(k)].speedsRef().data();
+        };
+        auto share = [&]()
+        {
+            for (const int k : sharedList_)
+            {
+                const double* u = speedsOf(k);
+                const size_t o = deltaOffset_[size_t(k)];
+                for (int j = 0; j < chains_[size_t(k)].nDofs(); ++j)
+                {
+                    delta_[o + j] = u[j] - sharedBase_[o + j];
+                }
+            }
+            exchange_->sumChanges
+            (
+                chains_, [&](int k) { return delta_.data() + deltaOffset_[size_t(k)]; }
+            );
+        };
+        // the impulses applied before the sweeps (warm starts, restitution)
+        // are whole ones: summed
+        share();
+        for (const int k : sharedList_)
+        {
+            double* u = speedsOf(k);
+            const size_t o = deltaOffset_[size_t(k)];
+            for (int j = 0; j < chains_[size_t(k)].nDofs(); ++j)
+            {
+                u[j] += delta_[o + j];
+                sharedBase_[o + j] = u[j];
+            }
+        }
+        int g = 0;
+        for (; g < maxIt; ++g)
+        {
+            for (Pending& I : pending)
+            {
+                if (I.done) continue;
+                withDofs(dofs, [&](auto nDofs) { I.last = sweepOnce(I.b0, I.ni, I.it, nDofs); });
+                ++I.it;
+            }
+            share();
+            for (Pending& I : pending) I.done = I.last < tol || I.it >= maxIt;
+            for (const int k : sharedList_)
+            {
+                double* u = speedsOf(k);
+                const size_t o = deltaOffset_[size_t(k)];
+                const int n = splitN_[size_t(k)];
+                bool moved = false;
+                for (int j = 0; j < chains_[size_t(k)].nDofs(); ++j)
+                {
+                    const double remote = delta_[o + j];
+                    if (remote != 0) moved = true;
+                    if (n > 1)
+                    {
+                        // the mean of the copies' speeds
+                        const double own = u[j] - sharedBase_[o + j];
+                        u[j] = sharedBase_[o + j] + (own + remote)/n;
+                    }
+                    else if (remote != 0)
+                    {
+                        u[j] += remote;     // one copy alone changed it
+                    }
+                    sharedBase_[o + j] = u[j];
+                }
+                if (moved && speedOffset_[size_t(k)] != size_t(-1))
+                {
+                    const int i = pendingOf[size_t(roots[size_t(touchedIndex_[size_t(k)])])];
+                    if (i >= 0 && pending[size_t(i)].it < maxIt) pending[size_t(i)].done = false;
+                }
+            }
+            bool active = false;
+            for (const Pending& I : pending) active = active || !I.done;
+            if (!(exchange_->maxOver(active ? 1.0 : 0.0) > 0)) { ++g; break; }
+        }
+        itMax = std::max(itMax, g);
+        for (const Pending& I : pending) account(I.b0, I.ni, I.it);
+        baseTaken_ = false;
     }
 
     for (const int ch : touched_)
@@ -1534,6 +1738,96 @@ void ChainSystem::chainsOf(const std::vector<Contact>& cs, std::vector<int>& out
 }
 
 
+void ChainSystem::setExchange
+(
+    Exchange* ex,
+    const std::vector<long>& key,
+    const std::vector<char>& owned,
+    const std::vector<char>& shared
+)
+{
+    if (!ex)
+    {
+        if (exchange_) candValid_ = false;
+        exchange_ = nullptr;
+        sharedList_.clear();
+        baseTaken_ = false;
+        return;
+    }
+    if (!model_->impulsive() || p_.exactImpactTiming)
+    {
+        throw InputError
+        (
+            "setExchange: contacts resolved once across processors need the "
+            "impulse model without exactImpactTiming"
+        );
+    }
+    const size_t n = chains_.size();
+    if (key.size() != n || owned.size() != n || shared.size() != n)
+    {
+        throw InputError("setExchange: one key, owned and shared flag per chain expected");
+    }
+    // the candidates were chosen by the rule (resolvesHere)
+    if (ex != exchange_ || key != chainKey_ || owned != owned_) candValid_ = false;
+    // chains whose owner changed: the contacts another processor resolved
+    // until now may be resolved here, without their memory
+    handedOver_.assign(n, 0);
+    {
+        std::unordered_map<long, char> before;
+        before.reserve(chainKey_.size());
+        for (size_t k = 0; k < chainKey_.size() && k < owned_.size(); ++k) before[chainKey_[k]] = owned_[k];
+        for (size_t k = 0; k < n; ++k)
+        {
+            const auto it = before.find(key[k]);
+            if (it != before.end() && it->second != owned[k]) handedOver_[k] = 1;
+        }
+    }
+    exchange_ = ex;
+    chainKey_ = key;
+    owned_ = owned;
+    shared_ = shared;
+    sharedList_.clear();
+    deltaOffset_.assign(n, size_t(-1));
+    size_t off = 0;
+    for (size_t k = 0; k < n; ++k)
+    {
+        if (!shared[k]) continue;
+        sharedList_.push_back(int(k));
+        deltaOffset_[k] = off;
+        off += size_t(chains_[k].nDofs());
+    }
+    delta_.assign(off, 0.0);
+    sharedBase_.assign(off, 0.0);
+    baseTaken_ = false;
+}
+
+
+void ChainSystem::beginShared()
+{
+    if (!exchange_) return;
+    for (const int k : sharedList_)
+    {
+        const VecX& u = chains_[size_t(k)].speeds();
+        std::copy(u.data(), u.data() + u.size(), sharedBase_.data() + deltaOffset_[size_t(k)]);
+    }
+    baseTaken_ = true;
+}
+
+
+void ChainSystem::addShared(std::vector<int>& chains)
+{
+    if (sharedList_.empty()) return;
+    std::vector<int> both;
+    both.reserve(chains.size() + sharedList_.size());
+    std::set_union
+    (
+        chains.begin(), chains.end(), sharedList_.begin(), sharedList_.end(),
+        std::back_inserter(both)
+    );
+    chains.swap(both);
+}
+
+
 double ChainSystem::substep(double hMax)
 {
     // the speeds and displacements the last sub-step left, if nothing has
@@ -1635,7 +1929,7 @@ double ChainSystem::substep(double hMax)
     }
 
     bool pseudo = false;
-    if (impulsive && !contacts_.empty())
+    if (impulsive && (!contacts_.empty() || exchange_))
     {
         // Resting contacts keep from closing further. Open contacts are
         // left to the impact time search or, when the step was not cut at
@@ -1666,6 +1960,7 @@ double ChainSystem::substep(double hMax)
                 approach.push_back(-vn);
             }
         }
+        beginShared();
         warmStart(active, specCache_);
         stats_.iterations += solve(active, true);
         store(active, specCache_);
@@ -1692,17 +1987,20 @@ double ChainSystem::substep(double hMax)
                 q.vWall.setZero();
             }
         }
-        if (!pen.empty())
+        if (anywhere(!pen.empty()))
         {
-            // only the chains of overlapping contacts take part
+            // only the chains of overlapping contacts take part (and, in
+            // parallel, every shared chain: all copies alike)
             pseudo = true;
             chainsOf(pen, pseudoChains_);
+            addShared(pseudoChains_);
             uSave_.resize(chains_.size());
             for (const int k : pseudoChains_)
             {
                 uSave_[k] = chains_[k].speeds();
                 chains_[k].speedsRef().setZero();
             }
+            beginShared();
             stats_.iterations += solve(pen, false);
             for (const int k : pseudoChains_)
             {
@@ -1772,14 +2070,15 @@ double ChainSystem::substep(double hMax)
         if (impulsive) scanChain(k);
     }
 
-    if (impulsive && !chains_.empty())
+    if (impulsive && (!chains_.empty() || exchange_))
     {
         // impacts at the new configuration: the candidates' margin covers
         // the drift just made
         // only contacts that can touch now (within the resting envelope,
         // or closing into it within a hundredth of the step) need rows
         const double endGap = slop + 0.02*h*vMaxStep_ + touch;
-        narrowPhase(std::min(endGap, detectionGap(h, vMaxStep_)), contacts_);
+        if (chains_.empty()) contacts_.clear();
+        else narrowPhase(std::min(endGap, detectionGap(h, vMaxStep_)), contacts_);
         std::vector<Contact>& touching = touchScratch_;
         touching.clear();
         for (Contact& c : contacts_) c.vn0 = 0;
@@ -1793,6 +2092,7 @@ double ChainSystem::substep(double hMax)
         contacts_.swap(touching);
 
         for (Contact& c : contacts_) { c.target = 0; c.lo = 0; }
+        beginShared();
         warmStart(contacts_, impactCache_);
         stats_.iterations += solve(contacts_, true);
 
@@ -1810,6 +2110,7 @@ double ChainSystem::substep(double hMax)
         const double e = p_.contact.restitution;
         const double deepOverlap = 0.9*minDiameter_;
         int nImp = 0;
+        beginShared();
         for (Contact& c : contacts_)
         {
             if (c.gap < -deepOverlap)
@@ -1834,8 +2135,13 @@ double ChainSystem::substep(double hMax)
             // of it), and restituting it would make a resting bed of many
             // layers jitter and creep. Only contacts that close anew are
             // impacts
+            // (in parallel, a contact of a chain that has just changed
+            // processor may have been resolved by another one until now, its
+            // memory there: not taken for a new one)
             const double Pc = c.lambda(0);
-            if (e > 0 && c.vn0 < -vRest && Pc > 0 && !impactCache_.find(c.key))
+            const bool handed = exchange_
+             && (handedOver_[size_t(c.ca)] || (c.cb >= 0 && handedOver_[size_t(c.cb)]));
+            if (e > 0 && c.vn0 < -vRest && Pc > 0 && !handed && !impactCache_.find(c.key))
             {
                 const Vec3 d(e*Pc, 0, 0);
                 c.lambda += d;
@@ -1844,19 +2150,51 @@ double ChainSystem::substep(double hMax)
             }
             c.lo = c.lambda(0);
         }
-        if (nImp > 0)
+        if (anywhere(nImp > 0))
         {
             stats_.iterations += solve(contacts_, true);
-            stats_.lastImpactTime = t_;
+            if (nImp > 0) stats_.lastImpactTime = t_;
         }
         store(contacts_, impactCache_);
 
         // the velocity-dependent accelerations follow the impulses, for the
         // chains that took any (the others' stay as the kick left them, so
         // a chain's motion does not depend on contacts elsewhere)
-        if (!contacts_.empty())
+        if (!contacts_.empty() || exchange_)
         {
             chainsOf(contacts_, pseudoChains_);
+            if (exchange_)
+            {
+                // and the shared chains in a contact on another processor
+                // (those a serial run's contacts hold: no more)
+                for (const int k : sharedList_)
+                {
+                    double* d = delta_.data() + deltaOffset_[size_t(k)];
+                    std::fill(d, d + chains_[size_t(k)].nDofs(), 0.0);
+                    d[0] = chainMark_[size_t(k)] ? 1 : 0;
+                }
+                exchange_->sumChanges
+                (
+                    chains_, [&](int k) { return delta_.data() + deltaOffset_[size_t(k)]; }
+                );
+                std::vector<int>& more = roots_;
+                more.clear();
+                for (const int k : sharedList_)
+                {
+                    if (!chainMark_[size_t(k)] && delta_[deltaOffset_[size_t(k)]] != 0) more.push_back(k);
+                }
+                if (!more.empty())
+                {
+                    std::vector<int>& both = pendingOf_;
+                    both.clear();
+                    std::set_union
+                    (
+                        pseudoChains_.begin(), pseudoChains_.end(), more.begin(), more.end(),
+                        std::back_inserter(both)
+                    );
+                    pseudoChains_.swap(both);
+                }
+            }
             for (const int k : pseudoChains_)
             {
                 chains_[k].recomputeAcceleration(p_.gravity);

@@ -60,6 +60,7 @@ Description
 #include "ContactModel.H"
 #include "KeyCache.H"
 #include "Wall.H"
+#include <functional>
 #include <memory>
 #include <unordered_map>
 #include <vector>
@@ -289,6 +290,46 @@ public:
     std::vector<std::vector<double>> contactWork() const;
     void resetContactWork() { std::fill(segWork_.begin(), segWork_.end(), 0.0); }
 
+    //- Parallel runs, impulse model: the processors' exchange of the
+    //  speeds of the chains that more than one of them holds (a chain and
+    //  its ghost copies). With it each contact is resolved once, by one
+    //  processor, and the copies' speed changes are summed after every
+    //  sweep of the solver (the processors sweep in step)
+    class Exchange
+    {
+    public:
+        virtual ~Exchange() = default;
+        //- delta(k) points at chain k's change of speeds on this processor
+        //  since the last exchange (chains[k].nDofs() values), for every
+        //  chain marked shared; replace it by the sum of the changes of
+        //  the chain's other copies
+        virtual void sumChanges
+        (
+            const std::vector<Chain>& chains,
+            const std::function<double*(int)>& delta
+        ) = 0;
+        //- The largest of x over the processors
+        virtual double maxOver(double x) = 0;
+    };
+
+    //- Resolve each contact once across processors (see Exchange): key[k]
+    //  chain k's global id, owned[k] whether this processor owns it,
+    //  shared[k] whether another processor holds a copy of it (a ghost,
+    //  or an owned chain sent as one). A contact between two chains is
+    //  resolved by the owner of one of them, chosen by a hash of the two
+    //  keys, against a wall by the chain's owner; the others are not even
+    //  searched for here.
+    //  Called after the chains are set; nullptr: every contact found is
+    //  resolved here (serial runs)
+    void setExchange
+    (
+        Exchange* ex,
+        const std::vector<long>& key,
+        const std::vector<char>& owned,
+        const std::vector<char>& shared
+    );
+    bool exchanging() const { return exchange_ != nullptr; }
+
 
 private:
 
@@ -399,6 +440,30 @@ private:
     //- The chains of the contacts cs, sorted, each once
     void chainsOf(const std::vector<Contact>& cs, std::vector<int>& out);
     double detectionGap(double h, double vMax) const;
+    //- Whether this processor resolves a contact of chains a and b (b < 0:
+    //  a wall), with an exchange
+    bool resolvesHere(int a, int b) const
+    {
+        if (b < 0 || a == b) return owned_[size_t(a)] != 0;
+        // one of the two by a hash of their keys: the keys of neighbours
+        // are often in the order of their places (chains filled in from
+        // one side), and the smaller key alone would send every pair across
+        // a boundary to the same side
+        const uint64_t ka = uint64_t(chainKey_[size_t(a)]), kb = uint64_t(chainKey_[size_t(b)]);
+        uint64_t h = (std::min(ka, kb) << 32) ^ std::max(ka, kb);
+        h ^= h >> 33; h *= 0xff51afd7ed558ccdULL; h ^= h >> 33;
+        h *= 0xc4ceb9fe1a85ec53ULL; h ^= h >> 33;
+        const bool first = ((h & 1) == 0);
+        return owned_[size_t((ka < kb) == first ? a : b)] != 0;
+    }
+    //- The shared chains' speeds as they are now on every processor
+    //  (before this processor's impulses of a solver pass): the base of
+    //  the changes the next solve exchanges
+    void beginShared();
+    //- A collective "any" (the logical or over processors) with an exchange
+    bool anywhere(bool b) const { return exchange_ ? exchange_->maxOver(b ? 1.0 : 0.0) > 0 : b; }
+    //- pseudoChains_ joined by the shared chains (ascending)
+    void addShared(std::vector<int>& chains);
     double maxWallSpeed() const;        // fastest point of a moving wall
 
     SystemParameters p_;
@@ -473,6 +538,19 @@ private:
     std::unordered_map<uint64_t, double> specApproach_;
 
     StepStatistics stats_;
+
+    // parallel runs (setExchange)
+    Exchange* exchange_ = nullptr;
+    std::vector<long> chainKey_;
+    std::vector<char> owned_, shared_;
+    std::vector<int> sharedList_;           // the shared chains, ascending
+    std::vector<size_t> deltaOffset_;       // chain -> its place in delta_
+    std::vector<double> delta_, sharedBase_;
+    bool baseTaken_ = false;
+    std::vector<char> islandShared_;
+    std::vector<int> pendingOf_, roots_, splitN_;
+    std::vector<char> handedOver_;
+    std::vector<double> kSplit_;
 };
 
 template<>

@@ -98,6 +98,33 @@ void Foam::chainCloud::readParameters()
         ("softFraction", params_.softFraction, scalarMinMax(SMALL, 1));
     params_.selfContact = d.getOrDefault<bool>("selfContact", params_.selfContact);
 
+    // parallel runs: who resolves a contact between processors' chains
+    {
+        const bool canOnce = model == "impulse" && !params_.exactImpactTiming;
+        const wordList ways({"bothSides", "once"});
+        const word way(d.getOrDefault<word>("parallelContacts", "bothSides"));
+        if (!ways.found(way))
+        {
+            FatalIOErrorInFunction(d)
+                << "Unknown parallelContacts '" << way << "'" << nl
+                << "    Valid choices: " << ways << exit(FatalIOError);
+        }
+        if (way == "once" && !canOnce)
+        {
+            FatalIOErrorInFunction(d)
+                << "parallelContacts once needs contactModel impulse without "
+                << "exactImpactTiming (" << model << " here): use bothSides"
+                << exit(FatalIOError);
+        }
+        contactsOnce_ = (way == "once");
+        if (Pstream::parRun())
+        {
+            Info<< "Contacts between processors' chains resolved "
+                << (contactsOnce_ ? "once (parallelContacts once)" : "on both sides (parallelContacts bothSides)")
+                << endl;
+        }
+    }
+
     try
     {
         params_.check();
@@ -1369,6 +1396,25 @@ void Foam::chainCloud::buildSystem
         system_.replaceChains(std::move(chains), from);
         systemIds_.transfer(ids);
     }
+    if (halo_.valid() && contactsOnce_)
+    {
+        // each contact resolved once: the chain core's rule needs the
+        // chains' ids, which it owns, and which others hold as well
+        const label n = systemIds_.size();
+        std::vector<long> key(n);
+        std::vector<char> owned(n, 0), shared(n, 0);
+        for (label k = 0; k < n; ++k)
+        {
+            key[k] = long(systemIds_[k]);
+            owned[k] = (k < nOwned_);
+            shared[k] = (k >= nOwned_);
+        }
+        for (const labelList& sent : halo_->sent())
+        {
+            for (const label k : sent) shared[k] = 1;
+        }
+        system_.setExchange(halo_.operator->(), key, owned, shared);
+    }
 }
 
 
@@ -1663,6 +1709,19 @@ void Foam::chainCloud::info() const
             << "    Contact sweeps per processor    = "
             << returnReduce(contactSweeps_, minOp<scalar>()) << " - "
             << returnReduce(contactSweeps_, maxOp<scalar>()) << nl;
+        if (Pstream::nProcs() <= 8)
+        {
+            // which processor carries the load (a few processors: each)
+            scalarList w(Pstream::nProcs(), scalar(0));
+            w[Pstream::myProcNo()] = contactSweeps_;
+            Pstream::gatherList(w);
+            Info<< "    Contact sweeps of processors    = " << flatOutput(w) << nl;
+        }
+    }
+    else
+    {
+        // the solver's work: contact updates (contacts times their sweeps)
+        Info<< "    Contact sweeps                  = " << contactSweeps_ << nl;
     }
     if (coupled())
     {

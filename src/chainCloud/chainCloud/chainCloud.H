@@ -154,6 +154,11 @@ private:
         //- Parallel runs: ghost copies of the neighbours' chains near the
         //  processor boundaries follow the owned chains in the chain core
         autoPtr<chainHalo> halo_;
+        //- parallelContacts once: each contact resolved by one processor,
+        //  the shared chains' speeds summed after every sweep (impulse
+        //  model); bothSides: resolved by both (each side's ghosts' results
+        //  discarded)
+        bool contactsOnce_ = false;
         label nOwned_;
         label nGhosts_;
 

@@ -221,6 +221,14 @@ Foam::label Foam::chainHalo::exchange
         }
         send_[q].transfer(send);
         nSent += send_[q].size();
+        // where the copies' speed changes of these chains will come in
+        if (q == 0) sentTo_.assign(owned.size(), {});
+        size_t off = 0;
+        for (const label k : send_[q])
+        {
+            sentTo_[k].push_back({q, off});
+            off += size_t(owned[k].nDofs());
+        }
         UOPstream os(procs_[q], bufs);
         os << labelList(ids) << scalarList(UList<scalar>(data.data(), label(data.size())));
     }
@@ -275,6 +283,131 @@ void Foam::chainHalo::refresh(ChainSystem& sys, const part what) const
             else chains[recvStart_[q] + k].unpackLoads(p);
         }
     }
+}
+
+
+void Foam::chainHalo::transfer
+(
+    const List<std::vector<double>>& out,
+    List<std::vector<double>>& in
+) const
+{
+    // in pieces below Open MPI's shared-memory eager limit (4 kB): a
+    // larger message waits for a rendezvous, which took 15 us against 3
+    // for one below it (two 4.8 kB transfers and an all-reduce between the
+    // 2 ranks of this machine, alternating)
+    const int tag = 1729;
+    const size_t piece = 480;
+    const label start = UPstream::nRequests();
+    forAll(procs_, q)
+    {
+        for (size_t i = 0; i < in[q].size(); i += piece)
+        {
+            const size_t n = std::min(piece, in[q].size() - i);
+            UIPstream::read
+            (
+                UPstream::commsTypes::nonBlocking, procs_[q],
+                reinterpret_cast<char*>(in[q].data() + i),
+                std::streamsize(n*sizeof(double)), tag
+            );
+        }
+    }
+    forAll(procs_, q)
+    {
+        for (size_t i = 0; i < out[q].size(); i += piece)
+        {
+            const size_t n = std::min(piece, out[q].size() - i);
+            UOPstream::write
+            (
+                UPstream::commsTypes::nonBlocking, procs_[q],
+                reinterpret_cast<const char*>(out[q].data() + i),
+                std::streamsize(n*sizeof(double)), tag
+            );
+        }
+    }
+    UPstream::waitRequests(start);
+}
+
+
+void Foam::chainHalo::sumChanges
+(
+    const std::vector<Chain>& chains,
+    const std::function<double*(int)>& delta
+)
+{
+    const label nq = procs_.size();
+    out_.setSize(nq);
+    recv_.setSize(nq);
+    back_.setSize(nq);
+
+    // 1. each ghost's change to its owner
+    forAll(procs_, q)
+    {
+        std::vector<double>& o = out_[q];
+        o.clear();
+        for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k)
+        {
+            const double* d = delta(int(k));
+            o.insert(o.end(), d, d + chains[k].nDofs());
+        }
+        back_[q].resize(o.size());
+        size_t n = 0;
+        for (const label k : send_[q]) n += size_t(chains[k].nDofs());
+        recv_[q].resize(n);
+    }
+    transfer(out_, recv_);
+
+    // 2. to each holder of a copy: the owner's change and those of the
+    //    other copies
+    forAll(procs_, q)
+    {
+        std::vector<double>& o = out_[q];
+        o.clear();
+        for (const label k : send_[q])
+        {
+            const double* d = delta(int(k));
+            for (int j = 0; j < chains[k].nDofs(); ++j)
+            {
+                double v = d[j];
+                for (const auto& w : sentTo_[k])
+                {
+                    if (w.first != q) v += recv_[w.first][w.second + j];
+                }
+                o.push_back(v);
+            }
+        }
+    }
+    // the owners: the sum of their copies' changes
+    forAll(procs_, q)
+    {
+        for (const label k : send_[q])
+        {
+            if (sentTo_[k].front().first != q) continue;    // once per chain
+            double* d = delta(int(k));
+            for (int j = 0; j < chains[k].nDofs(); ++j)
+            {
+                double v = 0;
+                for (const auto& w : sentTo_[k]) v += recv_[w.first][w.second + j];
+                d[j] = v;
+            }
+        }
+    }
+    transfer(out_, back_);
+    forAll(procs_, q)
+    {
+        const double* p = back_[q].data();
+        for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k)
+        {
+            double* d = delta(int(k));
+            for (int j = 0; j < chains[k].nDofs(); ++j) d[j] = *p++;
+        }
+    }
+}
+
+
+Foam::scalar Foam::chainHalo::maxOver(const scalar x)
+{
+    return returnReduce(x, maxOp<scalar>());
 }
 
 

@@ -58,6 +58,8 @@ namespace Foam
 {
 
 class chainHalo
+:
+    public chainCore::ChainSystem::Exchange
 {
     const fvMesh& mesh_;
 
@@ -89,6 +91,20 @@ class chainHalo
 
     //- Ghosts received from each neighbour: first system index and count
     labelList recvStart_, recvCount_;
+
+        //- The speed exchange (sumChanges): per owned chain sent, where
+        //  its copies' changes come in (neighbour, offset in recv_[q]);
+        //  buffers kept with their capacity
+        std::vector<std::vector<std::pair<label, size_t>>> sentTo_;
+        List<std::vector<double>> out_, recv_, back_;
+
+        //- Send out[q] to and receive in[q] from each neighbour q (sizes
+        //  known to both sides), non-blocking
+        void transfer
+        (
+            const List<std::vector<double>>& out,
+            List<std::vector<double>>& in
+        ) const;
 
     //- The smallest distance of the chain's segment ends and centres from
     //  the faces towards neighbour q, GREAT if none is within far; the
@@ -129,6 +145,23 @@ public:
     );
 
     //- What refresh() sends
+    //- The owned chains sent to each neighbour as ghosts at the last
+        //  exchange (chain core indices)
+        const List<labelList>& sent() const { return send_; }
+
+        //- ChainSystem::Exchange: each ghost's change of speeds goes to its
+        //  owner, which sums its copies' changes and sends each holder of
+        //  a copy the sum of the others' (exact when one copy alone
+        //  changed); two rounds of messages to the neighbours
+        virtual void sumChanges
+        (
+            const std::vector<chainCore::Chain>& chains,
+            const std::function<double*(int)>& delta
+        );
+
+        //- ChainSystem::Exchange: the largest of x over the processors
+        virtual double maxOver(double x);
+
     enum class part { state, loads };
 
     //- Send the state (or only the external loads) of the same chains and

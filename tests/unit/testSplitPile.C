@@ -1,0 +1,265 @@
+// Contacts resolved once across processors (ChainSystem::setExchange, the
+// cloud's parallelContacts once): a settled dense bed is cut in two at
+// x = 0, each half owned by one "processor" (a thread) that holds the
+// other's chains as ghosts; each contact is resolved by one side and the
+// shared chains' speeds are exchanged after every sweep, with the mass of
+// a chain in contact on both sides split between them (Tonge et al. 2012).
+// The split bed must rest as the whole bed does in one system: no sinking,
+// no jitter, overlaps a small fraction of a diameter, the same heights as
+// the serial bed. (Summing both sides' corrections at full mass instead, a
+// Jacobi iteration between the sides, blew a drum bed up.)
+
+#include "TestHelpers.H"
+#include <condition_variable>
+#include <mutex>
+#include <random>
+#include <thread>
+
+using namespace testing_chain;
+
+namespace
+{
+
+class Barrier
+{
+    std::mutex m_;
+    std::condition_variable cv_;
+    int n_, count_ = 0;
+    long generation_ = 0;
+public:
+    explicit Barrier(int n) : n_(n) {}
+    void wait()
+    {
+        std::unique_lock<std::mutex> lock(m_);
+        const long g = generation_;
+        if (++count_ == n_)
+        {
+            count_ = 0;
+            ++generation_;
+            cv_.notify_all();
+        }
+        else
+        {
+            cv_.wait(lock, [&] { return g != generation_; });
+        }
+    }
+};
+
+// Two sides that both hold every chain (an owned chain is the other's
+// ghost): a change is summed with the other side's change of the chain
+struct TwoSides
+{
+    Barrier barrier{2};
+    std::vector<double> slot[2];
+    double x[2] = {0, 0};
+};
+
+class ThreadExchange : public ChainSystem::Exchange
+{
+    TwoSides& t_;
+    const int me_;
+    const std::vector<long>& key_;
+    const int nDofs_;
+    long calls_ = 0;
+public:
+    ThreadExchange(TwoSides& t, int me, const std::vector<long>& key, int nDofs)
+    : t_(t), me_(me), key_(key), nDofs_(nDofs) {}
+    long calls() const { return calls_; }
+
+    void sumChanges
+    (
+        const std::vector<Chain>& chains,
+        const std::function<double*(int)>& delta
+    ) override
+    {
+        ++calls_;
+        std::vector<double>& mine = t_.slot[me_];
+        mine.assign(chains.size()*size_t(nDofs_), 0.0);
+        for (size_t k = 0; k < chains.size(); ++k)
+        {
+            const double* d = delta(int(k));
+            std::copy(d, d + nDofs_, mine.data() + size_t(key_[k])*nDofs_);
+        }
+        t_.barrier.wait();
+        const std::vector<double>& theirs = t_.slot[1 - me_];
+        for (size_t k = 0; k < chains.size(); ++k)
+        {
+            double* d = delta(int(k));
+            std::copy
+            (
+                theirs.data() + size_t(key_[k])*nDofs_,
+                theirs.data() + size_t(key_[k] + 1)*nDofs_, d
+            );
+        }
+        t_.barrier.wait();
+    }
+
+    double maxOver(double x) override
+    {
+        t_.x[me_] = x;
+        t_.barrier.wait();
+        const double m = std::max(t_.x[0], t_.x[1]);
+        t_.barrier.wait();
+        return m;
+    }
+};
+
+SystemParameters pileParameters()
+{
+    SystemParameters p = params2D();
+    p.contact.restitution = 0.4;
+    p.contact.friction = 0.5;
+    p.maxStep = 1e-4;
+    p.maxIterations = 30;
+    p.exactImpactTiming = false;    // as in the cloud: every side takes the same sub-steps
+    return p;
+}
+
+void addWalls(ChainSystem& sys, double W)
+{
+    sys.addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
+    sys.addWall(Wall::plane(Vec3(-W/2, 0, 0), Vec3::UnitX()));
+    sys.addWall(Wall::plane(Vec3(W/2, 0, 0), -Vec3::UnitX()));
+}
+
+} // End namespace
+
+
+TEST(SplitPile, RestsAsTheWholeBedWithContactsResolvedOnce)
+{
+    const SystemParameters p = pileParameters();
+    const double W = 0.06;
+    const SegmentProperties s = rod(0.004, 8e-4);
+
+    // a bed of 48 chains, settled in one system
+    ChainSystem settle(p);
+    addWalls(settle, W);
+    std::mt19937 rng(2);
+    std::uniform_real_distribution<double> U(-1, 1);
+    for (int row = 0; row < 12; ++row)
+    {
+        for (int col = 0; col < 4; ++col)
+        {
+            Chain c = Chain::uniform(Dimension::two, 3, s);
+            const Vec3 start(-W/2 + 0.002 + col*0.0145, 0.003 + row*0.004, 0);
+            c.setAxes(start, {Vec3(1, 0.1*U(rng), 0), Vec3(1, 0.1*U(rng), 0), Vec3(1, 0.1*U(rng), 0)});
+            c.setAllJoints({1e-6, 1e-9});
+            settle.addChain(c);
+        }
+    }
+    settle.advance(0.3);
+    const std::vector<Chain> bed = settle.chains();
+    const size_t n = bed.size();
+    const int nDofs = bed[0].nDofs();
+
+    // the reference: the same bed in one system, with the settled bed's
+    // contact memory (warm starts), as each side below
+    const ChainSystem::ContactMemory memory = settle.contactMemory();
+    ChainSystem whole(p);
+    addWalls(whole, W);
+    for (const Chain& c : bed) whole.addChain(c);
+    whole.setContactMemory(memory);
+
+    // the two sides: side 0 owns the chains whose mass centre has x < 0
+    TwoSides t;
+    std::vector<long> key(n);
+    std::vector<char> owned[2], shared(n, 1);
+    int nOwned[2] = {0, 0};
+    for (size_t k = 0; k < n; ++k)
+    {
+        key[k] = long(k);
+        const int side = bed[k].massCentre().x() < 0 ? 0 : 1;
+        ++nOwned[side];
+        for (int q = 0; q < 2; ++q) owned[q].push_back(q == side);
+    }
+    ASSERT_GT(nOwned[0], 10);
+    ASSERT_GT(nOwned[1], 10);
+    std::unique_ptr<ChainSystem> side[2];
+    std::unique_ptr<ThreadExchange> ex[2];
+    for (int q = 0; q < 2; ++q)
+    {
+        side[q].reset(new ChainSystem(p));
+        addWalls(*side[q], W);
+        for (const Chain& c : bed) side[q]->addChain(c);
+        side[q]->setContactMemory(memory);
+        ex[q].reset(new ThreadExchange(t, q, key, nDofs));
+        side[q]->setExchange(ex[q].get(), key, owned[q], shared);
+        EXPECT_TRUE(side[q]->exchanging());
+    }
+
+    const double h = 1e-4;
+    const int steps = 500;
+    double wholeKE = 0;
+    for (int k = 0; k < steps; ++k)
+    {
+        whole.step(h);
+        wholeKE = std::max(wholeKE, whole.kineticEnergy());
+    }
+
+    double worstKE[2] = {0, 0}, worstOverlap[2] = {0, 0};
+    int contacts[2] = {0, 0};
+    auto run = [&](int q)
+    {
+        ChainSystem& me = *side[q];
+        const ChainSystem& other = *side[1 - q];
+        for (int k = 0; k < steps; ++k)
+        {
+            // each ghost starts the step as its owner left it (the halo's
+            // refresh), both sides having finished the last one
+            t.barrier.wait();
+            std::vector<Chain> ghosts;
+            for (size_t c = 0; c < n; ++c)
+            {
+                if (!owned[q][c]) ghosts.push_back(other.chains()[c]);
+            }
+            t.barrier.wait();
+            size_t g = 0;
+            for (size_t c = 0; c < n; ++c)
+            {
+                if (!owned[q][c]) me.setChain(int(c), ghosts[g++]);
+            }
+            me.step(h);
+            double ke = 0;
+            for (size_t c = 0; c < n; ++c)
+            {
+                if (owned[q][c]) ke += me.chains()[c].kineticEnergy();
+            }
+            worstKE[q] = std::max(worstKE[q], ke);
+            worstOverlap[q] = std::max(worstOverlap[q], me.statistics().maxOverlap);
+            contacts[q] = me.statistics().nContacts;
+        }
+    };
+    std::thread a(run, 0), b(run, 1);
+    a.join();
+    b.join();
+
+    // each contact once: the two sides' contacts are the whole bed's
+    EXPECT_GT(contacts[0], 0);
+    EXPECT_GT(contacts[1], 0);
+    EXPECT_NEAR(double(contacts[0] + contacts[1]), double(whole.statistics().nContacts),
+        0.05*whole.statistics().nContacts);
+    EXPECT_GT(ex[0]->calls(), steps) << "the speeds are exchanged within the solves";
+
+    double mass = 0;
+    for (const Chain& c : bed) mass += c.mass();
+    const double restKE = 1e-6*mass*9.81*s.diameter;   // as DenseBedRests
+    double worstDy = 0, sinking = 0;
+    for (size_t c = 0; c < n; ++c)
+    {
+        const int q = owned[0][c] ? 0 : 1;
+        const Chain& mine = side[q]->chains()[c];
+        ASSERT_TRUE(mine.speeds().allFinite());
+        for (int i = 0; i < mine.nSegments(); ++i)
+        {
+            worstDy = std::max(worstDy, std::abs(mine.centre(i).y() - whole.chains()[c].centre(i).y()));
+            sinking = std::max(sinking, std::abs(mine.centre(i).y() - bed[c].centre(i).y()));
+        }
+    }
+    for (int q = 0; q < 2; ++q)
+    {
+        EXPECT_LT(worstKE[q], restKE) << "side " << q << " jitters (the whole bed: " << wholeKE << ")";
+        EXPECT_LT(worstOverlap[q], 0.05*s.diameter) << "side " << q;
+    }
+    EXPECT_LT(sinking, 0.01*s.diameter) << "the split bed sinks or rises";
+    EXPECT_LT(worstDy, 0.01*s.diameter) << "the split bed differs from the whole";
+}
