@@ -1209,9 +1209,9 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
     // processor's rows see 1/n of its mass, and the copies take the mean of
     // their speeds after each sweep, a Gauss-Seidel iteration of the whole
     // that converges as a serial one does. Summing the copies' changes at
-    // full mass instead (a Jacobi iteration between processors) let a
-    // chain pressed from both sides take both corrections and a drum bed
-    // blow up. n: the processors holding contacts of the chain here
+    // full mass instead is a Jacobi iteration between processors, which
+    // need not converge (a chain pressed from both sides takes both
+    // corrections). n: the processors holding contacts of the chain here
     if (exchange_)
     {
         splitN_.assign(chains_.size(), 1);
