@@ -69,14 +69,103 @@ static std::string finiteOrNull(double x)
     return b;
 }
 
+// flatness: the bed and its tilings timed in turn (see main)
+template<class Tiled, class Wrap>
+int timeSizesInTurn
+(
+    ChainSystem& base, Tiled&& tiled, const double W, const long nBase,
+    const long nLargest, const double h, const std::string& model, const int dim,
+    const long rounds, const long perStretch, const bool fromFile, Wrap&& wrapIn
+)
+{
+    std::vector<ChainSystem*> systems{&base};
+    std::vector<long> copies{1};
+    for (long c = 10; c*nBase <= nLargest; c *= 10)
+    {
+        systems.push_back(tiled(c));
+        copies.push_back(c);
+    }
+    const size_t n = systems.size();
+    // first contacts and warm-start caches of each
+    for (size_t i = 0; i < n; ++i)
+    {
+        for (int k = 0; k < 20; ++k)
+        {
+            systems[i]->step(h);
+            wrapIn(*systems[i], copies[i]*W);
+        }
+    }
+    std::vector<std::vector<double>> ns(n);
+    std::vector<long> steps(n);
+    std::vector<double> sweeps(n, 0);
+    for (size_t i = 0; i < n; ++i)
+    {
+        steps[i] = std::max(1L, perStretch/long(systems[i]->nSegments()));
+    }
+    for (long r = 0; r < rounds; ++r)
+    {
+        for (size_t i = 0; i < n; ++i)
+        {
+            ChainSystem& S = *systems[i];
+            const auto t0 = std::chrono::steady_clock::now();
+            for (long k = 0; k < steps[i]; ++k)
+            {
+                S.step(h);
+                wrapIn(S, copies[i]*W);
+                sweeps[i] += S.statistics().iterations;
+            }
+            const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            ns[i].push_back(1e9*t/(double(S.nSegments())*steps[i]));
+        }
+    }
+    auto median = [](std::vector<double> v)
+    {
+        std::sort(v.begin(), v.end());
+        const size_t m = v.size()/2;
+        return (v.size() % 2) ? v[m] : 0.5*(v[m - 1] + v[m]);
+    };
+    for (size_t i = 0; i < n; ++i)
+    {
+        std::string list;
+        for (const double x : ns[i])
+        {
+            char b[32];
+            std::snprintf(b, sizeof b, "%s%.1f", list.empty() ? "" : ", ", x);
+            list += b;
+        }
+        std::printf
+        (
+            "{\"case\": \"flatness\", \"model\": \"%s\", \"h\": %.3e, \"dim\": %d, \"chains\": %ld, "
+            "\"segments\": %d, \"stepsPerStretch\": %ld, \"rounds\": %ld, \"nsMedian\": %.2f, "
+            "\"nsMin\": %.2f, \"nsPerRound\": [%s], \"meanIterations\": %.2f, \"kineticEnergy\": %.4e, "
+            "\"bedFromFile\": %s, \"peakMemoryKB\": %ld}\n",
+            model.c_str(), h, dim, long(systems[i]->chains().size()), systems[i]->nSegments(),
+            steps[i], rounds, median(ns[i]), *std::min_element(ns[i].begin(), ns[i].end()), list.c_str(),
+            sweeps[i]/double(steps[i]*rounds), systems[i]->kineticEnergy(), fromFile ? "true" : "false",
+            peakMemoryKB()
+        );
+    }
+    for (size_t i = 1; i < n; ++i) delete systems[i];
+    return 0;
+}
+
+
 int main(int argc, char** argv)
 {
     if (argc < 4)
     {
-        std::fprintf(stderr, "usage: %s <dilute|dense> <nChains> <steps> [2d|3d] [warmup] [model] [repeats] [bed]\n", argv[0]);
+        std::fprintf(stderr, "usage: %s <dilute|dense> <nChains> <steps> [2d|3d] [warmup] [model] [repeats] [bed]\n"
+                             "       %s flatness <largest nChains> <rounds> 2d <warmup> <model> <segment-steps per stretch> <bed>\n",
+                     argv[0], argv[0]);
         return 2;
     }
-    const std::string kind = argv[1];
+    // flatness: the dense 2D bed of 1,000 chains and its tilings to 10,000,
+    // 100,000 (up to nChains), all held at once and timed in turn, round
+    // after round, each stretch about the same number of segment-steps:
+    // the sizes see the same machine speed (which changes for minutes at a
+    // time on this virtual machine) within seconds of each other
+    const bool flatness = std::string(argv[1]) == "flatness";
+    const std::string kind = flatness ? std::string("dense") : std::string(argv[1]);
     const long nChains = std::atol(argv[2]);
     const long nSteps = std::atol(argv[3]);
     const bool threeD = (argc > 4 && std::string(argv[4]) == "3d");
@@ -142,7 +231,12 @@ int main(int argc, char** argv)
     }
     else
     {
-        std::fprintf(stderr, "unknown case %s (valid: dilute dense)\n", kind.c_str());
+        std::fprintf(stderr, "unknown case %s (valid: dilute dense flatness)\n", kind.c_str());
+        return 2;
+    }
+    if (flatness && threeD)
+    {
+        std::fprintf(stderr, "flatness: 2D beds only (tiled along their period)\n");
         return 2;
     }
 
@@ -161,7 +255,7 @@ int main(int argc, char** argv)
     // 2D dense: chains whose mass centre left the period are moved back by
     // it (the caller's part, as chainCloud does for cyclic patches)
     double period = 0;
-    auto wrap = [&](ChainSystem& S)
+    auto wrapIn = [&](ChainSystem& S, const double period)
     {
         if (period <= 0) return;
         const std::vector<Chain>& cs = static_cast<const ChainSystem&>(S).chains();
@@ -175,15 +269,15 @@ int main(int argc, char** argv)
     auto advance = [&](ChainSystem& S)
     {
         S.step(h);
-        wrap(S);
+        wrapIn(S, period);
     };
     long settleSteps = 0, copies = 1;
     bool fromFile = false;
     if (kind == "dense")
     {
         const long nBase = (nChains > 1000) ? 1000 : nChains;
-        copies = nChains/nBase;
-        if (copies*nBase != nChains || (threeD && copies > 1))
+        copies = flatness ? 1 : nChains/nBase;
+        if ((!flatness && copies*nBase != nChains) || (threeD && copies > 1))
         {
             std::fprintf(stderr, "dense: %ld chains: a larger bed is a whole number of 1,000-chain beds, in 2D only\n", nChains);
             return 2;
@@ -330,9 +424,9 @@ int main(int argc, char** argv)
                 }
             }
         }
-        if (copies > 1)
+        // copies of the bed side by side, the period their whole width
+        auto tiled = [&](const long copies)
         {
-            // copies side by side, the period their whole width
             ChainSystem* big = new ChainSystem(p);
             walls(*big, copies);
             for (long k = 0; k < copies; ++k)
@@ -384,6 +478,20 @@ int main(int argc, char** argv)
             tile(m0.impact, m.impact);
             tile(m0.history, m.history);
             big->setContactMemory(m);
+            return big;
+        };
+        if (flatness)
+        {
+            return timeSizesInTurn
+            (
+                *sys, tiled, W, nBase, nChains, h, model, int(dim),
+                std::max(1L, nSteps), (argc > 7) ? std::max(1L, std::atol(argv[7])) : 300000L,
+                fromFile, wrapIn
+            );
+        }
+        if (copies > 1)
+        {
+            ChainSystem* big = tiled(copies);
             delete sys;
             sys = big;
             period = copies*W;

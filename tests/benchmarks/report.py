@@ -12,12 +12,16 @@ quick = '--quick' in sys.argv
 here = os.path.dirname(os.path.abspath(out))
 items = [json.loads(l) for l in open(src) if l.strip()]
 core = []
+flat = []
 for x in items:
     if x['kind'] != 'core':
         continue
+    r = x['row']
+    if r.get('case') == 'flatness':
+        flat.append(r)
+        continue
     # a case timed in more than one round: the fastest counts, every
     # round's figure kept with it (and how the first round's bed settled)
-    r = x['row']
     same = [c for c in core if all(c.get(k) == r.get(k) for k in ('case', 'dim', 'model', 'chains'))]
     if not same:
         r['rounds'] = [r['nsPerSegmentStep']]
@@ -58,6 +62,15 @@ rep = {'date': datetime.datetime.utcnow().isoformat() + 'Z', 'cpu': cpu, 'cores'
        'targets': targets, 'core': core, 'others': tool}
 rep['scaling'] = {'dilute': scaling('dilute'), 'dense': scaling('dense'),
                   'dense hertzMindlin': scaling('dense', 'hertzMindlin')}
+# the sizes timed in turn in one process (chainCoreBenchmark flatness)
+rep['flatness'] = {}
+for m in sorted({r['model'] for r in flat}):
+    r = sorted([x for x in flat if x['model'] == m], key=lambda x: x['chains'])
+    med = [x['nsMedian'] for x in r]
+    rep['flatness'][m] = {'chains': [x['chains'] for x in r], 'nsMedian': med,
+                          'nsMin': [x['nsMin'] for x in r], 'nsPerRound': [x['nsPerRound'] for x in r],
+                          'sweepsPerStep': [x['meanIterations'] for x in r],
+                          'rounds': r[0]['rounds'], 'spreadMedian': max(med)/min(med) - 1}
 
 # memory per chain: peak resident memory between the dilute 10,000 and 100,000 runs
 m1, m2 = find('dilute', 2, 10000), find('dilute', 2, 100000)
@@ -122,6 +135,16 @@ md += ['', 'Growth of the cost per segment-step with size (2D):', '']
 for k, v in rep['scaling'].items():
     if v:
         md.append(f"- {k}: {', '.join(f'{c}: {n:.0f} ns' for c, n in zip(v['chains'], v['nsPerSegmentStep']))} (spread {100*v['spread']:.0f} %)")
+if rep['flatness']:
+    md += ['', 'The same, the sizes timed in turn in one process (`chainCoreBenchmark flatness`: the 1,000-chain bed and its',
+           '10- and 100-fold tilings held at once and timed round after round, 1,000, 10,000, 100,000, each stretch about',
+           'the same number of segment-steps, so that the sizes see the same machine speed within seconds of each other):',
+           'median of the rounds (fastest), and the PGS sweeps per step:', '']
+    for m, v in rep['flatness'].items():
+        md.append(f"- {m}, {v['rounds']} rounds: " + ', '.join(
+            f"{c}: {a:.0f} ns ({b:.0f}, {w:.1f} sweeps)" for c, a, b, w in
+            zip(v['chains'], v['nsMedian'], v['nsMin'], v['sweepsPerStep'])) +
+            f" (spread of the medians {100*v['spreadMedian']:.0f} %)")
 if 'memoryPerChainKB' in rep:
     md += ['', f"Memory per chain (chain core, peak resident memory from 10,000 to 100,000 dilute chains): {rep['memoryPerChainKB']:.2f} kB."]
 
