@@ -1214,24 +1214,12 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
     // corrections). n: the processors holding contacts of the chain here
     if (exchange_)
     {
-        splitN_.assign(chains_.size(), 1);
+        auto here = [&](int k) { return speedOffset_[size_t(k)] != size_t(-1); };
+        sumSharedFlags(here);
         for (const int k : sharedList_)
         {
-            double* d = delta_.data() + deltaOffset_[size_t(k)];
-            std::fill(d, d + chains_[size_t(k)].nDofs(), 0.0);
-        }
-        for (const int k : touched_)
-        {
-            if (shared_[size_t(k)]) delta_[deltaOffset_[size_t(k)]] = 1;
-        }
-        exchange_->sumChanges
-        (
-            chains_, [&](int k) { return delta_.data() + deltaOffset_[size_t(k)]; }
-        );
-        for (const int k : sharedList_)
-        {
-            const int here = speedOffset_[size_t(k)] != size_t(-1) ? 1 : 0;
-            splitN_[size_t(k)] = std::max(1, here + int(std::lround(delta_[deltaOffset_[size_t(k)]])));
+            const int n = (here(k) ? 1 : 0) + int(std::lround(delta_[deltaOffset_[size_t(k)]]));
+            splitN_[size_t(k)] = std::max(1, n);
         }
     }
     using Row = SolverRow<NR>;
@@ -1460,10 +1448,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
                     delta_[o + j] = u[j] - sharedBase_[o + j];
                 }
             }
-            exchange_->sumChanges
-            (
-                chains_, [&](int k) { return delta_.data() + deltaOffset_[size_t(k)]; }
-            );
+            exchangeDeltas();
         };
         // the impulses applied before the sweeps (warm starts, restitution)
         // are whole ones: summed
@@ -1798,6 +1783,7 @@ void ChainSystem::setExchange
     }
     delta_.assign(off, 0.0);
     sharedBase_.assign(off, 0.0);
+    splitN_.assign(n, 1);           // (a solve sets the shared chains')
     baseTaken_ = false;
 }
 
@@ -1814,17 +1800,37 @@ void ChainSystem::beginShared()
 }
 
 
-void ChainSystem::addShared(std::vector<int>& chains)
+void ChainSystem::mergeInto(std::vector<int>& chains, const std::vector<int>& more)
 {
-    if (sharedList_.empty()) return;
-    std::vector<int> both;
-    both.reserve(chains.size() + sharedList_.size());
+    if (more.empty()) return;
+    std::vector<int>& both = mergeScratch_;
+    both.clear();
     std::set_union
     (
-        chains.begin(), chains.end(), sharedList_.begin(), sharedList_.end(),
-        std::back_inserter(both)
+        chains.begin(), chains.end(), more.begin(), more.end(), std::back_inserter(both)
     );
     chains.swap(both);
+}
+
+
+void ChainSystem::exchangeDeltas()
+{
+    exchange_->sumChanges
+    (
+        chains_, [&](int k) { return delta_.data() + deltaOffset_[size_t(k)]; }
+    );
+}
+
+
+void ChainSystem::sumSharedFlags(const std::function<bool(int)>& flag)
+{
+    for (const int k : sharedList_)
+    {
+        double* d = delta_.data() + deltaOffset_[size_t(k)];
+        std::fill(d, d + chains_[size_t(k)].nDofs(), 0.0);
+        d[0] = flag(k) ? 1 : 0;
+    }
+    exchangeDeltas();
 }
 
 
@@ -2167,33 +2173,14 @@ double ChainSystem::substep(double hMax)
             {
                 // and the shared chains in a contact on another processor
                 // (those a serial run's contacts hold: no more)
-                for (const int k : sharedList_)
-                {
-                    double* d = delta_.data() + deltaOffset_[size_t(k)];
-                    std::fill(d, d + chains_[size_t(k)].nDofs(), 0.0);
-                    d[0] = chainMark_[size_t(k)] ? 1 : 0;
-                }
-                exchange_->sumChanges
-                (
-                    chains_, [&](int k) { return delta_.data() + deltaOffset_[size_t(k)]; }
-                );
-                std::vector<int>& more = roots_;
+                sumSharedFlags([&](int k) { return chainMark_[size_t(k)] != 0; });
+                std::vector<int>& more = roots_;        // (scratch)
                 more.clear();
                 for (const int k : sharedList_)
                 {
                     if (!chainMark_[size_t(k)] && delta_[deltaOffset_[size_t(k)]] != 0) more.push_back(k);
                 }
-                if (!more.empty())
-                {
-                    std::vector<int>& both = pendingOf_;
-                    both.clear();
-                    std::set_union
-                    (
-                        pseudoChains_.begin(), pseudoChains_.end(), more.begin(), more.end(),
-                        std::back_inserter(both)
-                    );
-                    pseudoChains_.swap(both);
-                }
+                mergeInto(pseudoChains_, more);
             }
             for (const int k : pseudoChains_)
             {

@@ -462,8 +462,14 @@ private:
     void beginShared();
     //- A collective "any" (the logical or over processors) with an exchange
     bool anywhere(bool b) const { return exchange_ ? exchange_->maxOver(b ? 1.0 : 0.0) > 0 : b; }
-    //- pseudoChains_ joined by the shared chains (ascending)
-    void addShared(std::vector<int>& chains);
+    //- Sorted chains joined by the sorted more, each once
+    void mergeInto(std::vector<int>& chains, const std::vector<int>& more);
+    //- chains joined by the shared chains (ascending)
+    void addShared(std::vector<int>& chains) { mergeInto(chains, sharedList_); }
+    //- delta_ of the shared chains replaced by the other copies' sums
+    void exchangeDeltas();
+    //- delta_[offset of k] = how many other processors flag shared chain k
+    void sumSharedFlags(const std::function<bool(int)>& flag);
     double maxWallSpeed() const;        // fastest point of a moving wall
 
     SystemParameters p_;
@@ -548,7 +554,7 @@ private:
     std::vector<double> delta_, sharedBase_;
     bool baseTaken_ = false;
     std::vector<char> islandShared_;
-    std::vector<int> pendingOf_, roots_, splitN_;
+    std::vector<int> pendingOf_, roots_, splitN_, mergeScratch_;
     std::vector<char> handedOver_;
     std::vector<double> kSplit_;
 };
