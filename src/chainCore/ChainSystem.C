@@ -262,6 +262,9 @@ void ChainSystem::indexSegments()
     centres_.resize(owner_.size());
     segWork_.assign(owner_.size(), 0.0);
     chainSpeed_.assign(chains_.size(), 0.0);
+    chainGrow_.assign(chains_.size(), 0.0);
+    nextGrow_.assign(chains_.size(), 0.0);
+    reuseValid_ = false;
     chainD2_.assign(chains_.size(), 0.0);
     scanValid_ = false;
     candValid_ = false;             // the candidates name segments by index
@@ -563,15 +566,39 @@ void ChainSystem::searchCandidates(double maxGap)
 
     // in the order of their segments, not of the grid's cells: the contacts
     // come out of the narrow phase in an order that does not depend on
-    // where the segments lie, nor on when the list was searched
-    std::sort
-    (
-        candidates_.begin(), candidates_.end(),
-        [](const Candidate& x, const Candidate& y)
+    // where the segments lie, nor on when the list was searched. By a
+    // counting sort on the first segment, then each segment's few
+    // candidates by insertion (O(n): a comparison sort of the list was 4 %
+    // of a rotary drum's run, its list searched again every sub-step)
+    {
+        const size_t nc = candidates_.size();
+        std::vector<size_t>& count = radixCount_;
+        count.assign(size_t(nReal) + 1, 0);
+        for (const Candidate& c : candidates_) ++count[size_t(c.a) + 1];
+        for (size_t k = 1; k <= size_t(nReal); ++k) count[k] += count[k - 1];
+        std::vector<Candidate>& sorted = candScratch_;
+        sorted.resize(nc);
+        for (const Candidate& c : candidates_) sorted[count[c.a]++] = c;
+        auto less = [](const Candidate& x, const Candidate& y)
         {
-            return std::tie(x.a, x.b, x.shift) < std::tie(y.a, y.b, y.shift);
+            return std::tie(x.b, x.shift) < std::tie(y.b, y.shift);
+        };
+        // count[a] now ends segment a's run
+        size_t begin = 0;
+        for (size_t a = 0; a < size_t(nReal); ++a)
+        {
+            const size_t end = count[a];
+            for (size_t i = begin + 1; i < end; ++i)
+            {
+                const Candidate c = sorted[i];
+                size_t j = i;
+                for (; j > begin && less(c, sorted[j - 1]); --j) sorted[j] = sorted[j - 1];
+                sorted[j] = c;
+            }
+            begin = end;
         }
-    );
+        candidates_.swap(sorted);
+    }
     if (!images_.empty())
     {
         // a pair across a periodic plane can be found from both sides
@@ -626,9 +653,12 @@ void ChainSystem::searchCandidates(double maxGap)
 }
 
 
-void ChainSystem::narrowPhase(double maxGap, std::vector<Contact>& out) const
+void ChainSystem::narrowPhase
+(
+    double maxGap, std::vector<Contact>& out, const double* grow, double wallHalf
+) const
 {
-    narrowPhaseUnsorted(maxGap, out);
+    narrowPhaseUnsorted(maxGap, out, grow, wallHalf);
     // Contacts ordered by height against gravity: the solver sweeps them
     // up and down in memory order, and support propagates through a stack
     const Vec3 up = p_.gravity.norm() > 0 ? Vec3(-p_.gravity.normalized()) : Vec3::UnitY();
@@ -692,8 +722,14 @@ void ChainSystem::narrowPhase(double maxGap, std::vector<Contact>& out) const
 
 
 template<class Visit>
-void ChainSystem::forEachContact(double maxGap, Visit&& visit, bool endsTaken) const
+void ChainSystem::forEachContact
+(
+    double maxGap, Visit&& visit, bool endsTaken, const double* grow, double wallHalf
+) const
 {
+    // half a pair's gap on each segment: the same, or each segment's own
+    auto half = [&](size_t k) { return grow ? grow[k] : 0.5*maxGap; };
+    const double wallHalfGap = grow ? wallHalf : 0.5*maxGap;
     const uint64_t nSeg = owner_.size();
 
     // Each segment's capsule box grown by half the gap on every side: two
@@ -717,9 +753,9 @@ void ChainSystem::forEachContact(double maxGap, Visit&& visit, bool endsTaken) c
         b = C.segmentEnd(i);
         r = C.segment(i).radius();
     };
-    auto box = [&](const SegmentEnds& g, Vec3& l, Vec3& u)
+    auto box = [&](const SegmentEnds& g, const double halfGap, Vec3& l, Vec3& u)
     {
-        const Vec3 grow = Vec3::Constant(g.r + 0.5*maxGap);
+        const Vec3 grow = Vec3::Constant(g.r + halfGap);
         l = g.a.cwiseMin(g.b) - grow;
         u = g.a.cwiseMax(g.b) + grow;
     };
@@ -736,7 +772,7 @@ void ChainSystem::forEachContact(double maxGap, Visit&& visit, bool endsTaken) c
         for (size_t k = 0; k < nSeg; ++k)
         {
             if (!endsTaken) ends(k, geo[k].a, geo[k].b, geo[k].r);
-            box(geo[k], lo[k], hi[k]);
+            box(geo[k], half(k), lo[k], hi[k]);
         }
     }
     // face boxes: kept from the broad phase, moving faces' taken now
@@ -772,15 +808,16 @@ void ChainSystem::forEachContact(double maxGap, Visit&& visit, bool endsTaken) c
             ends(cd.a, ga.a, ga.b, ga.r);
             ends(cd.b, gb.a, gb.b, gb.r);
             Vec3 la, ha, lb, hb;
-            box(ga, la, ha);
-            box(gb, lb, hb);
+            box(ga, half(cd.a), la, ha);
+            box(gb, half(cd.b), lb, hb);
             if (apart(la, ha, lb + S, hb + S)) continue;
         }
         const SegmentEnds& A = allBoxes ? geo[cd.a] : ga;
         const SegmentEnds& B = allBoxes ? geo[cd.b] : gb;
         const int n = segmentPairContacts
         (
-            A.a, A.b, A.r, B.a + S, B.b + S, B.r, maxGap, p_.dim, gc
+            A.a, A.b, A.r, B.a + S, B.b + S, B.r,
+            grow ? half(cd.a) + half(cd.b) : maxGap, p_.dim, gc
         );
         for (int k = 0; k < n; ++k)
         {
@@ -809,10 +846,10 @@ void ChainSystem::forEachContact(double maxGap, Visit&& visit, bool endsTaken) c
         if (W.kind() == Wall::Kind::face)
         {
             // the face's box against the capsule's, grown by the whole gap
-            const Vec3 g = Vec3::Constant(0.5*maxGap);
+            const Vec3 g = Vec3::Constant(wallHalfGap);
             Vec3 la, ha;
             if (allBoxes) { la = lo[wc.seg]; ha = hi[wc.seg]; }
-            else box(A, la, ha);
+            else box(A, half(wc.seg), la, ha);
             if (apart(la + S - g, ha + S + g, faceLo_[wc.wall], faceHi_[wc.wall]))
             {
                 continue;
@@ -820,7 +857,8 @@ void ChainSystem::forEachContact(double maxGap, Visit&& visit, bool endsTaken) c
         }
         const int n = W.contacts
         (
-            A.a + S, A.b + S, A.r, maxGap, p_.dim, owner_[wc.seg].second == 0, gc
+            A.a + S, A.b + S, A.r, grow ? half(wc.seg) + wallHalf : maxGap, p_.dim,
+            owner_[wc.seg].second == 0, gc
         );
         for (int k = 0; k < n; ++k)
         {
@@ -841,7 +879,10 @@ void ChainSystem::forEachContact(double maxGap, Visit&& visit, bool endsTaken) c
 }
 
 
-void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) const
+void ChainSystem::narrowPhaseUnsorted
+(
+    double maxGap, std::vector<Contact>& out, const double* grow, double wallHalf
+) const
 {
     out.clear();
     forEachContact
@@ -868,7 +909,8 @@ void ChainSystem::narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) 
             c.pB = pc.pB;
             c.gap = pc.gap;
             c.weight = pc.weight;
-        }
+        },
+        false, grow, wallHalf
     );
 }
 
@@ -1834,12 +1876,32 @@ void ChainSystem::sumSharedFlags(const std::function<bool(int)>& flag)
 }
 
 
+double ChainSystem::pairGrowth(double h, double factor, double v) const
+{
+    // half of detectionGap's bound for a pair: v h + (g h^2 + d_min/10)/2,
+    // v: the chain's fastest point's speed (for a wall, the fastest wall's)
+    const double g = p_.gravity.norm();
+    const double cap = 0.5*std::max(0.0, cellSize_ - maxExtent_);
+    const double vv = factor*v;
+    if (!std::isfinite(vv)) return cap;
+    return std::min(cap, vv*h + 0.5*(g*h*h + 0.1*minDiameter_));
+}
+
+
+void ChainSystem::growSegments(const std::vector<double>& perChain)
+{
+    segGrow_.resize(owner_.size());
+    for (size_t k = 0; k < owner_.size(); ++k) segGrow_[k] = perChain[size_t(owner_[k].first)];
+}
+
+
 double ChainSystem::substep(double hMax)
 {
     // the speeds and displacements the last sub-step left, if nothing has
     // touched the chains since
     const bool scanned = scanValid_ && !dirty_ && !indexDirty_;
     scanValid_ = false;
+    const double hNominal = hMax;
     update();
     specApproach_.clear();
     double h = hMax;
@@ -1869,9 +1931,36 @@ double ChainSystem::substep(double hMax)
         const double vChains = scannedMax(d2);
         vMaxStep_ = std::max(std::max(vChains, maxWallSpeed()), vDetect_);
         const double gapMax = detectionGap(h, vMaxStep_);
-        findCandidates(gapMax, d2);
-        narrowPhase(gapMax, contacts_);
-        buildRows(contacts_);
+        // each pair within the gap its own two chains can close in the
+        // step, (v_a + v_b) h + g h^2 + d_min/10 (for a pair of slow chains
+        // in a bed a small part of the fastest pair's 2 v_max h + ...): a
+        // pair farther apart can neither touch nor close deep within the
+        // step, so the speculative pass holds the same contacts as with the
+        // fastest pair's gap for all, and a parallel run's processors find
+        // the same ones (the pair's chains have the same speeds on both)
+        const double wallHalf = pairGrowth(h, 1.0, maxWallSpeed());
+        for (size_t k = 0; k < chains_.size(); ++k) chainGrow_[k] = pairGrowth(h, 1.0, chainSpeed_[k]);
+        bool reuse = scanned && candValid_ && reuseValid_ && wallHalf <= nextWallHalf_;
+        for (size_t k = 0; k < chains_.size() && reuse; ++k) reuse = chainGrow_[k] <= nextGrow_[k];
+        // (a list the caller's changes made useless: a parallel run's
+        // ghosts are set anew before every sub-step)
+        if (reuse) unused_ = 0;
+        else if (reuseValid_ && !(scanned && candValid_)) ++unused_;
+        reuseValid_ = false;
+        if (reuse)
+        {
+            // the last sub-step's end found these contacts, and built their
+            // rows, at this very configuration and within gaps at least
+            // these: the same contacts, in the same order
+            contacts_.swap(touchScratch_);
+        }
+        else
+        {
+            findCandidates(gapMax, d2);
+            growSegments(chainGrow_);
+            narrowPhase(gapMax, contacts_, segGrow_.data(), wallHalf);
+            buildRows(contacts_);
+        }
 
         if (p_.exactImpactTiming && cutsLeft_ > 0)
         {
@@ -2083,8 +2172,39 @@ double ChainSystem::substep(double hMax)
         // only contacts that can touch now (within the resting envelope,
         // or closing into it within a hundredth of the step) need rows
         const double endGap = slop + 0.02*h*vMaxStep_ + touch;
+        // and those the next sub-step will search for at this same
+        // configuration, if nothing changes the chains or walls before it:
+        // each pair within the gaps of a step as long, each chain's fastest
+        // point a twentieth and g h faster (a chain faster still, and the
+        // next sub-step searches again), so that it takes these contacts
+        // and their rows instead of finding and building them again
+        // (every contact within the larger gaps has its rows; only those
+        // within endGap pass to the impacts below)
+        const double gapEnd = std::min(endGap, detectionGap(h, vMaxStep_));
+        // (not while the lists go unused, but for a trial now and then)
+        const bool ahead = !chains_.empty() && !exchange_
+         && (unused_ < 2 || stats_.totalSteps % 64 == 0);
+        if (ahead)
+        {
+            const double g = p_.gravity.norm();
+            double most = 0.5*gapEnd;
+            for (size_t k = 0; k < chains_.size(); ++k)
+            {
+                nextGrow_[k] = std::max
+                (
+                    0.5*gapEnd, pairGrowth(hNominal, 1.05, chainSpeed_[k] + g*hNominal)
+                );
+                most = std::max(most, nextGrow_[k]);
+            }
+            nextWallHalf_ = std::max(0.5*gapEnd, pairGrowth(hNominal, 1.05, maxWallSpeed()));
+            double d2;
+            scannedMax(d2);
+            findCandidates(most + std::max(most, nextWallHalf_), d2);
+            growSegments(nextGrow_);
+        }
         if (chains_.empty()) contacts_.clear();
-        else narrowPhase(std::min(endGap, detectionGap(h, vMaxStep_)), contacts_);
+        else if (ahead) narrowPhase(gapEnd, contacts_, segGrow_.data(), nextWallHalf_);
+        else narrowPhase(gapEnd, contacts_);
         std::vector<Contact>& touching = touchScratch_;
         touching.clear();
         for (Contact& c : contacts_) c.vn0 = 0;
@@ -2096,6 +2216,8 @@ double ChainSystem::substep(double hMax)
             if (impact || resting(c.gap, c.vn0)) touching.push_back(c);
         }
         contacts_.swap(touching);
+        // (the whole list, for the next sub-step, in touchScratch_ now)
+        reuseValid_ = ahead;
 
         for (Contact& c : contacts_) { c.target = 0; c.lo = 0; }
         beginShared();

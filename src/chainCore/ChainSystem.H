@@ -29,6 +29,23 @@ Description
         steps per nominal step keep a dense bed from crawling; impacts
         beyond that are resolved at the end of the step.
 
+    Contact detection (impulse model)
+        A pair is a contact of the step when its gap is within what its
+        two chains can close in it, (v_a + v_b) h + g h^2 + d_min/10 (v:
+        a chain's fastest point, a wall's speed for a wall), found among
+        the broad phase's candidates (a Verlet list searched again when
+        the segments have moved through its margin). The end of a step
+        finds the contacts at the new configuration within the gaps the
+        next step will need (its chains a twentieth and g h faster) and
+        builds their rows; the next step takes them if nothing has changed
+        the chains or walls since and no chain has outgrown its gap, else
+        it finds them again. One search and one set of rows per step
+        instead of two. The contacts taken are those of a search within
+        the larger gaps: the same, but for the rare contact whose gap is
+        not its distance (a segment behind a one-sided face, measured
+        along the face's normal), which a search within the smaller gaps
+        may leave out for a step.
+
     Time step criterion (stableTimeStep)
         h = min( maxStep,
                  motionFraction * d_min / v_max,       (no tunnelling)
@@ -260,10 +277,11 @@ public:
 
     //- Call after changing chains, walls or loads from outside
     void markDirty() { dirty_ = true; scanValid_ = false; }
-    //- The next step detects contacts as if the fastest point moved at
-    //  least at v (a parallel run gives every processor the speed of the
-    //  fastest chain of all, so that each finds the contacts a serial run
-    //  finds); reset after the step
+    //- The next step's broad phase searches as if the fastest point moved
+    //  at least at v (a parallel run gives every processor the speed of
+    //  the fastest chain of all); reset after the step. The contacts found
+    //  do not depend on it: each pair's gap comes from its own chains'
+    //  speeds
     void setDetectionSpeed(double v) { vDetect_ = v; }
 
     double kineticEnergy() const;
@@ -381,8 +399,19 @@ private:
     //  squared centre displacement, from chainSpeed_ and chainD2_
     double scannedMax(double& d2) const;
     void searchCandidates(double maxGap);
-    void narrowPhase(double maxGap, std::vector<Contact>& out) const;
-    void narrowPhaseUnsorted(double maxGap, std::vector<Contact>& out) const;
+    //- The contacts within maxGap, or (grow given) of each pair within the
+    //  sum of its segments' grow (global segment index) and of a segment
+    //  and a wall within its grow plus wallHalf
+    void narrowPhase
+    (
+        double maxGap, std::vector<Contact>& out,
+        const double* grow = nullptr, double wallHalf = 0
+    ) const;
+    void narrowPhaseUnsorted
+    (
+        double maxGap, std::vector<Contact>& out,
+        const double* grow = nullptr, double wallHalf = 0
+    ) const;
     //- A contact of the narrow phase: segments a and b (global; b: the
     //  wall's index for a wall), at pA on a and pB on b
     struct PointContact
@@ -398,7 +427,11 @@ private:
     //  candidates, pairs then walls, in the candidates' order
     //  (endsTaken: segEnds_ holds every segment's ends)
     template<class Visit>
-    void forEachContact(double maxGap, Visit&& visit, bool endsTaken = false) const;
+    void forEachContact
+    (
+        double maxGap, Visit&& visit, bool endsTaken = false,
+        const double* grow = nullptr, double wallHalf = 0
+    ) const;
     struct SegmentEnds { Vec3 a, b; double r; };
     //- A segment's centre, centre velocity, angular velocity and mass (its
     //  radius is in SegmentEnds)
@@ -440,6 +473,11 @@ private:
     //- The chains of the contacts cs, sorted, each once
     void chainsOf(const std::vector<Contact>& cs, std::vector<int>& out);
     double detectionGap(double h, double vMax) const;
+    //- Half a pair's detection gap for a chain (or wall) whose fastest
+    //  point moves at v, in a step h: factor v h + (g h^2 + d_min/10)/2
+    double pairGrowth(double h, double factor, double v) const;
+    //- segGrow_ from a chain's half gap for each of its segments
+    void growSegments(const std::vector<double>& perChain);
     //- Whether this processor resolves a contact of chains a and b (b < 0:
     //  a wall), with an exchange
     bool resolvesHere(int a, int b) const
@@ -503,7 +541,7 @@ private:
     double cellSize_ = 0;
     double maxExtent_ = 0, minDiameter_ = 0, maxDiameter_ = 0, minMass_ = 0, minRadius_ = 0;
     std::vector<Vec3> centres_;
-    std::vector<Candidate> candidates_;
+    std::vector<Candidate> candidates_, candScratch_;
     std::vector<Periodic> periodic_;
     std::vector<Vec3> allCentres_;          // segments, then their images
     std::vector<std::pair<uint32_t, int>> images_;   // segment, shift code
@@ -517,6 +555,14 @@ private:
     std::vector<int> planes_;
 
     std::vector<Contact> contacts_;
+    // Each pair's detection gap: half of it on each chain (chainGrow_, by
+    // segment segGrow_); the halves the last sub-step's end found the
+    // contacts in touchScratch_ within (and built their rows), for the
+    // next sub-step to take if valid
+    std::vector<double> chainGrow_, segGrow_, nextGrow_;
+    double nextWallHalf_ = 0;
+    bool reuseValid_ = false;
+    int unused_ = 0;        // lists in a row the caller's changes made useless
     // the sub-step's contact lists, kept with their capacity
     std::vector<Contact> activeScratch_, penScratch_, touchScratch_;
     std::vector<double> approachScratch_;

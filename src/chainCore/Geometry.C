@@ -178,14 +178,27 @@ int segmentPairContacts
         const double s1 = clamp01(std::max(sb0, sb1));
         if ((s1 - s0)*lA > 2*rr)
         {
-            int n = 0;
-            for (const double s : {s0, s1})
+            // each end its own feature (1, 2), whether or not the other is
+            // within the gap: a contact keeps its key (its warm start) as
+            // the other end comes and goes, and the contacts within a gap
+            // are those within a larger one, less those farther
+            const double ends[2] = {s0, s1};
+            GeometricContact e[2];
+            for (int k = 0; k < 2; ++k)
             {
-                const Vec3 p = a0 + s*dA;
+                const Vec3 p = a0 + ends[k]*dA;
                 const Vec3 q = b0 + closestPointOnSegment(b0, b1, p)*dB;
-                GeometricContact c;
-                make(p, q, 1 + n, c);
-                if (c.gap <= maxGap) out[n++] = c;
+                make(p, q, 1 + k, e[k]);
+            }
+            // (3D: skew axes nearly parallel that pass closest between the
+            // ends cross there, and touch there: the closest points' contact
+            // alone, whatever the gap)
+            const bool crossing = dim == Dimension::three
+             && cp.distance - rr < std::min(e[0].gap, e[1].gap) - 1e-6*rr;
+            int n = 0;
+            for (int k = 0; k < 2 && !crossing; ++k)
+            {
+                if (e[k].gap <= maxGap) out[n++] = e[k];
             }
             if (n > 0) return n;
         }

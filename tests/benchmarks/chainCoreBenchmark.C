@@ -507,7 +507,7 @@ int main(int argc, char** argv)
     // only ever slows a stretch down. Every stretch's time is printed.
     const long repeats = (argc > 7) ? std::max(1L, std::atol(argv[7])) : 3;
     const double speedBefore = rmsSpeed(*sys)/vScale;
-    long iterations = 0, contacts = 0, impacts = 0;
+    long iterations = 0, contacts = 0, impacts = 0, relaxations = 0;
     std::vector<double> stretch;
     for (long r = 0; r < repeats; ++r)
     {
@@ -518,6 +518,7 @@ int main(int argc, char** argv)
             iterations += sys->statistics().iterations;
             contacts += sys->statistics().nContacts;
             impacts += sys->statistics().nImpacts;
+            relaxations += sys->statistics().contactSweeps;
         }
         stretch.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
@@ -534,12 +535,13 @@ int main(int argc, char** argv)
     (
         "{\"case\": \"%s\", \"model\": \"%s\", \"h\": %.3e, \"dim\": %d, \"chains\": %ld, \"segments\": %d, \"steps\": %ld, "
         "\"seconds\": %.4f, \"segmentStepsPerSecond\": %.4e, \"nsPerSegmentStep\": %.2f, "
-        "\"meanContacts\": %.1f, \"meanIterations\": %.2f, \"meanImpacts\": %.2f, \"kineticEnergy\": %s, "
+        "\"meanContacts\": %.1f, \"meanIterations\": %.2f, \"relaxationsPerContact\": %.2f, \"meanImpacts\": %.2f, \"kineticEnergy\": %s, "
         "\"maxOverlap\": %.3e, \"peakMemoryKB\": %ld, \"stretchSeconds\": [%s], "
         "\"settleSteps\": %ld, \"bedFromFile\": %s, \"copies\": %ld, \"rmsSpeedBefore\": %.3e, \"rmsSpeedAfter\": %.3e}\n",
         kind.c_str(), model.c_str(), h, int(dim), long(sys->chains().size()), sys->nSegments(), nSteps,
         wall, segSteps/wall, 1e9*wall/segSteps, double(contacts)/(nSteps*repeats),
-        double(iterations)/(nSteps*repeats), double(impacts)/(nSteps*repeats), finiteOrNull(sys->kineticEnergy()).c_str(),
+        double(iterations)/(nSteps*repeats), contacts > 0 ? double(relaxations)/contacts : 0.0,
+        double(impacts)/(nSteps*repeats), finiteOrNull(sys->kineticEnergy()).c_str(),
         sys->statistics().maxOverlap, peakMemoryKB(), stretches.c_str(),
         settleSteps, fromFile ? "true" : "false", copies, speedBefore, rmsSpeed(*sys)/vScale
     );
