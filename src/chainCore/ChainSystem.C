@@ -727,7 +727,8 @@ void ChainSystem::forEachContact
     double maxGap, Visit&& visit, bool endsTaken, const double* grow, double wallHalf
 ) const
 {
-    // half a pair's gap on each segment: the same, or each segment's own
+    // half a pair's gap on each segment (and on a wall): the same, or
+    // each segment's own (half + half = maxGap exactly without grow)
     auto half = [&](size_t k) { return grow ? grow[k] : 0.5*maxGap; };
     const double wallHalfGap = grow ? wallHalf : 0.5*maxGap;
     const uint64_t nSeg = owner_.size();
@@ -816,8 +817,7 @@ void ChainSystem::forEachContact
         const SegmentEnds& B = allBoxes ? geo[cd.b] : gb;
         const int n = segmentPairContacts
         (
-            A.a, A.b, A.r, B.a + S, B.b + S, B.r,
-            grow ? half(cd.a) + half(cd.b) : maxGap, p_.dim, gc
+            A.a, A.b, A.r, B.a + S, B.b + S, B.r, half(cd.a) + half(cd.b), p_.dim, gc
         );
         for (int k = 0; k < n; ++k)
         {
@@ -857,7 +857,7 @@ void ChainSystem::forEachContact
         }
         const int n = W.contacts
         (
-            A.a + S, A.b + S, A.r, grow ? half(wc.seg) + wallHalf : maxGap, p_.dim,
+            A.a + S, A.b + S, A.r, half(wc.seg) + wallHalfGap, p_.dim,
             owner_[wc.seg].second == 0, gc
         );
         for (int k = 0; k < n; ++k)
