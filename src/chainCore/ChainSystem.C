@@ -1075,30 +1075,23 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
 
 // The two functions below are the solver's inner loop: plain loops over
 // the arena (column-major J: nr x n, K: n x nr), no temporaries
-Vec3 ChainSystem::localVelocity(const Contact& c) const
+double ChainSystem::normalVelocity(const Contact& c) const
 {
+    // J_A u_A - J_B u_B - v_wall, the normal row alone
     const int nr = (p_.dim == Dimension::two) ? 2 : 3;
-    double v[3] = {0, 0, 0};
+    double v = 0;
     {
         const double* J = arena_.data() + c.offJA;
         const double* u = chains_[c.ca].speeds().data();
-        for (int j = 0; j < c.nA; ++j)
-        {
-            const double uj = u[j];
-            for (int k = 0; k < nr; ++k) v[k] += J[k + nr*j]*uj;
-        }
+        for (int j = 0; j < c.nA; ++j) v += J[nr*j]*u[j];
     }
     if (c.nB > 0)
     {
         const double* J = arena_.data() + c.offJB;
         const double* u = chains_[c.cb].speeds().data();
-        for (int j = 0; j < c.nB; ++j)
-        {
-            const double uj = u[j];
-            for (int k = 0; k < nr; ++k) v[k] -= J[k + nr*j]*uj;
-        }
+        for (int j = 0; j < c.nB; ++j) v -= J[nr*j]*u[j];
     }
-    return Vec3(v[0], v[1], v[2]) - c.vWall;
+    return v - c.vWall(0);
 }
 
 
@@ -1365,15 +1358,19 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
             if (a != b) parent[std::max(a, b)] = std::min(a, b);
         }
     }
+    // the contacts by island, each island's in their order: a counting
+    // sort on the island (stable; a stable_sort allocated and took
+    // O(n log n) every solve)
     order_.resize(nc);
-    for (size_t k = 0; k < nc; ++k) order_[k] = k;
     islandKey_.resize(nc);
     for (size_t k = 0; k < nc; ++k) islandKey_[k] = find(local(cs[k].ca));
-    std::stable_sort
-    (
-        order_.begin(), order_.end(),
-        [&](size_t a, size_t b) { return islandKey_[a] < islandKey_[b]; }
-    );
+    {
+        std::vector<size_t>& count = radixCount_;
+        count.assign(touched_.size() + 1, 0);
+        for (size_t k = 0; k < nc; ++k) ++count[size_t(islandKey_[k]) + 1];
+        for (size_t i = 1; i <= touched_.size(); ++i) count[i] += count[i - 1];
+        for (size_t k = 0; k < nc; ++k) order_[count[size_t(islandKey_[k])]++] = k;
+    }
 
     // the chains' speeds all of one length (fibres alike): the sweeps'
     // loops over them fixed at compile time for the usual ones
@@ -1579,11 +1576,24 @@ void ChainSystem::warmStart
     // search from a cold place in the memory, where the bisections of the
     // whole share their first levels in cache (100,000-chain bed: a fifth
     // of the step's time)
-    for (Contact& c : cs)
+    // (looked up in the order of the keys, one walk through the memory,
+    // then applied in the contacts' order: the same sums as before)
+    keyOrder(cs);
+    std::vector<const Vec3*>& found = memoryFound_;
+    found.assign(cs.size(), nullptr);
+    auto it = cache.begin();
+    const auto end = cache.end();
+    for (const auto& e : keyOrder_)
     {
-        const Vec3* it = cache.find(c.key);
-        if (!it) continue;
-        Vec3 l = *it;
+        while (it != end && it->first < e.first) ++it;
+        if (it == end) break;
+        if (it->first == e.first) found[e.second] = &it->second;
+    }
+    for (size_t k = 0; k < cs.size(); ++k)
+    {
+        if (!found[k]) continue;
+        Contact& c = cs[k];
+        Vec3 l = *found[k];
         l(0) = std::max(l(0), c.lo);
         c.lambda = l;
         applyImpulse(c, l);
@@ -1596,13 +1606,67 @@ void ChainSystem::store
     const std::vector<Contact>& cs, KeyCache& cache
 ) const
 {
+    // in the order of the keys: the memory needs no sort
+    keyOrder(cs);
     cache.clear();
     cache.reserve(cs.size());
-    for (const Contact& c : cs)
+    for (const auto& e : keyOrder_)
     {
-        if (c.lambda(0) > 0) cache.insert(c.key, c.lambda);
+        const Vec3& l = cs[e.second].lambda;
+        if (l(0) > 0) cache.insert(e.first, l);
     }
     cache.finish(strayKeys());
+}
+
+
+void ChainSystem::keyOrder(const std::vector<Contact>& cs) const
+{
+    // (the keys copied out first: the sorts then touch 16 bytes a contact,
+    // not the contacts)
+    const size_t n = cs.size();
+    const uint64_t stray = strayKeys();
+    const size_t nSeg = size_t(nSegments());
+    auto& kv = keyScratch_;
+    auto& out = keyOrder_;
+    kv.resize(n);
+    out.resize(n);
+    for (size_t k = 0; k < n; ++k) kv[k] = {cs[k].key, uint32_t(k)};
+    // bucket nSeg: the stray keys
+    auto bucket = [&](uint64_t key)
+    {
+        return key >= stray ? nSeg : std::min(size_t(key >> 36), nSeg);
+    };
+    std::vector<size_t>& count = radixCount_;
+    count.assign(nSeg + 2, 0);
+    for (const auto& e : kv) ++count[bucket(e.first) + 1];
+    for (size_t b = 1; b <= nSeg + 1; ++b) count[b] += count[b - 1];
+    for (const auto& e : kv) out[count[bucket(e.first)]++] = e;
+    // count[b] now ends bucket b: each bucket by key (a segment's few by
+    // insertion, the strays' by a sort)
+    size_t begin = 0;
+    for (size_t b = 0; b <= nSeg; ++b)
+    {
+        const size_t end = count[b];
+        if (end - begin > 16)
+        {
+            std::sort(out.begin() + long(begin), out.begin() + long(end));
+        }
+        else
+        {
+            for (size_t i = begin + 1; i < end; ++i)
+            {
+                const auto v = out[i];
+                size_t j = i;
+                while (j > begin && v.first < out[j - 1].first)
+                {
+                    out[j] = out[j - 1];
+                    --j;
+                }
+                out[j] = v;
+            }
+        }
+        begin = end;
+    }
 }
 
 
@@ -1968,7 +2032,7 @@ double ChainSystem::substep(double hMax)
             double sMin = h;
             for (Contact& c : contacts_)
             {
-                const double vn = localVelocity(c)(0);
+                const double vn = normalVelocity(c);
                 if (resting(c.gap, vn)) continue;
                 ConstRowMap JA(arena_.data() + c.offJA, nr, c.nA);
                 double an = JA.row(0).dot(chains_[c.ca].acceleration());
@@ -2041,7 +2105,7 @@ double ChainSystem::substep(double hMax)
         for (Contact& c : contacts_)
         {
             c.lo = 0;
-            const double vn = localVelocity(c)(0);
+            const double vn = normalVelocity(c);
             if (resting(c.gap, vn))
             {
                 c.target = (c.gap > 0) ? -c.gap/h : 0.0;
@@ -2211,7 +2275,7 @@ double ChainSystem::substep(double hMax)
         buildRows(contacts_);
         for (Contact& c : contacts_)
         {
-            c.vn0 = localVelocity(c)(0);
+            c.vn0 = normalVelocity(c);
             const bool impact = c.gap <= touch + std::max(0.0, -c.vn0)*0.01*h;
             if (impact || resting(c.gap, c.vn0)) touching.push_back(c);
         }

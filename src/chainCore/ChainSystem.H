@@ -439,7 +439,9 @@ private:
     //- A soft contact's segments (contactCounts)
     struct SoftContact { uint32_t a, b; bool wall; };
     void buildRows(std::vector<Contact>& cs);
-    Vec3 localVelocity(const Contact& c) const;
+    //- A contact's normal relative speed from the chains' speeds
+    //  (negative approaching)
+    double normalVelocity(const Contact& c) const;
     void applyImpulse(const Contact& c, const Vec3& dLambda);
     int solve(std::vector<Contact>& cs, bool friction);
     //- A contact's hot data in the impulse solver (NR rows: 2 in 2D, 3 in 3D)
@@ -461,6 +463,12 @@ private:
     template<int NR> int solveT(std::vector<Contact>& cs, bool friction);
     void warmStart(std::vector<Contact>& cs, const KeyCache& cache);
     void store(const std::vector<Contact>& cs, KeyCache& cache) const;
+    //- The contacts cs in the order of their keys (the memory's): by a
+    //  counting sort on their first segment, then each segment's few by
+    //  insertion; keys from strayKeys() up last, by key. O(n), against a
+    //  bisection of the memory per contact (the contacts are ordered by
+    //  height) and a sort of the memory per pass
+    void keyOrder(const std::vector<Contact>& cs) const;
     //- The soft contacts' forces and torques on every segment, into
     //  segForce_ and segTorque_. taken: the caller has taken every chain's
     //  segments (takeSegments), d2 their largest squared displacement
@@ -570,6 +578,9 @@ private:
     std::vector<char> chainMark_;                // chainsOf's marks
     mutable std::vector<std::pair<uint64_t, uint32_t>> heightScratch_, heightScratch2_;
     mutable std::vector<size_t> radixCount_;
+    //- keyOrder's result: (key, contact) by key, and its scratch
+    mutable std::vector<std::pair<uint64_t, uint32_t>> keyOrder_, keyScratch_;
+    std::vector<const Vec3*> memoryFound_;
     mutable std::vector<Vec3> boxLo_, boxHi_;       // capsule boxes (narrow phase)
     mutable std::vector<SegmentEnds> segEnds_;      // (narrow phase)
     std::vector<SegmentMotion> segMotion_;          // (soft contacts)

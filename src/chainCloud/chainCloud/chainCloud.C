@@ -1514,6 +1514,7 @@ void Foam::chainCloud::evolve()
     nIterations_ = 0;
     contactSweeps_ = 0;
     coreTime_ = 0;
+    if (halo_.valid()) halo_->resetExchangeTime();
     nContacts_ = 0;
     maxOverlap_ = 0;
     const bool parallel = Pstream::parRun();
@@ -1717,11 +1718,23 @@ void Foam::chainCloud::info() const
             Pstream::gatherList(w);
             Info<< "    Contact sweeps of processors    = " << flatOutput(w) << nl;
         }
+        if (contactsOnce_)
+        {
+            // the speed exchanges within the solves (parallelContacts once),
+            // the wait for the other processors included
+            const scalar t = halo_->exchangeTime();
+            Info<< "    Speed exchanges, time per proc. = "
+                << returnReduce(halo_->nExchanges(), maxOp<label>()) << ", "
+                << returnReduce(t, minOp<scalar>()) << " - "
+                << returnReduce(t, maxOp<scalar>()) << " s" << nl;
+        }
     }
     else
     {
         // the solver's work: contact updates (contacts times their sweeps)
-        Info<< "    Contact sweeps                  = " << contactSweeps_ << nl;
+        Info<< "    Chain core time                 = " << coreTime_ << " s of "
+            << cpuTime_ << " s" << nl
+            << "    Contact sweeps                  = " << contactSweeps_ << nl;
     }
     if (coupled())
     {

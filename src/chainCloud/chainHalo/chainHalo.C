@@ -9,6 +9,7 @@
 #include "UIPstream.H"
 #include "UOPstream.H"
 #include "triPointRef.H"
+#include <chrono>
 
 using namespace chainCore;
 
@@ -233,6 +234,11 @@ Foam::label Foam::chainHalo::exchange
         os << labelList(ids) << scalarList(UList<scalar>(data.data(), label(data.size())));
     }
     bufs.finishedSends();
+    {
+        bool single = true;
+        for (const auto& to : sentTo_) single = single && to.size() <= 1;
+        singleRound_ = returnReduce(single, andOp<bool>());
+    }
 
     label next = firstGhost;
     forAll(procs_, q)
@@ -335,10 +341,62 @@ void Foam::chainHalo::sumChanges
     const std::function<double*(int)>& delta
 )
 {
+    const auto t0 = std::chrono::steady_clock::now();
     const label nq = procs_.size();
     out_.setSize(nq);
     recv_.setSize(nq);
     back_.setSize(nq);
+    auto clocked = [&]()
+    {
+        ++nExchanges_;
+        exchangeTime_ +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
+
+    if (singleRound_)
+    {
+        // to each neighbour: the changes here of its chains (their ghosts
+        // here), then those of the chains sent to it (the only other copy)
+        forAll(procs_, q)
+        {
+            std::vector<double>& o = out_[q];
+            o.clear();
+            for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k)
+            {
+                const double* d = delta(int(k));
+                o.insert(o.end(), d, d + chains[k].nDofs());
+            }
+            for (const label k : send_[q])
+            {
+                const double* d = delta(int(k));
+                o.insert(o.end(), d, d + chains[k].nDofs());
+            }
+            size_t n = 0;
+            for (const label k : send_[q]) n += size_t(chains[k].nDofs());
+            for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k)
+            {
+                n += size_t(chains[k].nDofs());
+            }
+            recv_[q].resize(n);
+        }
+        transfer(out_, recv_);
+        forAll(procs_, q)
+        {
+            const double* p = recv_[q].data();
+            for (const label k : send_[q])
+            {
+                double* d = delta(int(k));
+                for (int j = 0; j < chains[k].nDofs(); ++j) d[j] = *p++;
+            }
+            for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k)
+            {
+                double* d = delta(int(k));
+                for (int j = 0; j < chains[k].nDofs(); ++j) d[j] = *p++;
+            }
+        }
+        clocked();
+        return;
+    }
 
     // 1. each ghost's change to its owner
     forAll(procs_, q)
@@ -402,6 +460,7 @@ void Foam::chainHalo::sumChanges
             for (int j = 0; j < chains[k].nDofs(); ++j) d[j] = *p++;
         }
     }
+    clocked();
 }
 
 

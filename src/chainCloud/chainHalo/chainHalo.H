@@ -97,6 +97,13 @@ class chainHalo
         //  buffers kept with their capacity
         std::vector<std::vector<std::pair<label, size_t>>> sentTo_;
         List<std::vector<double>> out_, recv_, back_;
+        //- Every chain sent has one copy at most (on every processor): one
+        //  round of messages does, each side's change to the other
+        bool singleRound_ = false;
+        //- The speed exchanges since resetExchangeTime(), and the wall time
+        //  in them (the wait for the neighbours included)
+        label nExchanges_ = 0;
+        double exchangeTime_ = 0;
 
         //- Send out[q] to and receive in[q] from each neighbour q (sizes
         //  known to both sides), non-blocking
@@ -152,7 +159,11 @@ public:
         //- ChainSystem::Exchange: each ghost's change of speeds goes to its
         //  owner, which sums its copies' changes and sends each holder of
         //  a copy the sum of the others' (exact when one copy alone
-        //  changed); two rounds of messages to the neighbours
+        //  changed); two rounds of messages to the neighbours, or one
+        //  where no chain has more than one copy (two processors, or no
+        //  chain near a corner of three): then each side sends the other
+        //  its changes of the chains they share, and the results are the
+        //  same to the bit
         virtual void sumChanges
         (
             const std::vector<chainCore::Chain>& chains,
@@ -161,6 +172,12 @@ public:
 
         //- ChainSystem::Exchange: the largest of x over the processors
         virtual double maxOver(double x);
+
+    //- Speed exchanges (sumChanges) and their wall time since the last
+    //  reset
+    label nExchanges() const { return nExchanges_; }
+    double exchangeTime() const { return exchangeTime_; }
+    void resetExchangeTime() { nExchanges_ = 0; exchangeTime_ = 0; }
 
     enum class part { state, loads };
 
