@@ -482,12 +482,14 @@ int main(int argc, char** argv)
         };
         if (flatness)
         {
-            return timeSizesInTurn
+            const int rc = timeSizesInTurn
             (
                 *sys, tiled, W, nBase, nChains, h, model, int(dim),
                 std::max(1L, nSteps), (argc > 7) ? std::max(1L, std::atol(argv[7])) : 300000L,
                 fromFile, wrapIn
             );
+            delete sys;     // (the base bed; the tilings are deleted there)
+            return rc;
         }
         if (copies > 1)
         {
