@@ -1571,13 +1571,13 @@ void ChainSystem::warmStart
     std::vector<Contact>& cs, const KeyCache& cache
 )
 {
-    // by bisection: the contacts come in the order of their heights, and
-    // a walk from the last one found (find(key, hint)) would start each
-    // search from a cold place in the memory, where the bisections of the
-    // whole share their first levels in cache (100,000-chain bed: a fifth
-    // of the step's time)
-    // (looked up in the order of the keys, one walk through the memory,
-    // then applied in the contacts' order: the same sums as before)
+    // The contacts come in the order of their heights, the memory in the
+    // order of the keys: looked up in the order of the keys (keyOrder), in
+    // one walk through the memory, then applied in the contacts' order,
+    // the same sums as a lookup per contact. (A bisection per contact
+    // took 8.9 % of the 1,000-chain impulse bed's time, the memory's sort
+    // when stored 7.7 %; a walk from the last one found, in the contacts'
+    // order, started each search from a cold place in the memory.)
     keyOrder(cs);
     std::vector<const Vec3*>& found = memoryFound_;
     found.assign(cs.size(), nullptr);

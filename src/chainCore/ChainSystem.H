@@ -463,7 +463,8 @@ private:
     template<int NR> int solveT(std::vector<Contact>& cs, bool friction);
     void warmStart(std::vector<Contact>& cs, const KeyCache& cache);
     void store(const std::vector<Contact>& cs, KeyCache& cache) const;
-    //- The contacts cs in the order of their keys (the memory's): by a
+    //- The contacts cs in the order of their keys (the memory's), into
+    //  keyOrder_ as (key, index in cs) pairs: by a
     //  counting sort on their first segment, then each segment's few by
     //  insertion; keys from strayKeys() up last, by key. O(n), against a
     //  bisection of the memory per contact (the contacts are ordered by
