@@ -19,6 +19,54 @@ namespace chainCore
 using RowMap = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic>>;
 using ConstRowMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic>>;
 
+namespace
+{
+
+// in sorted by bucket(x) (in [0, nb)), then by less within a bucket, into
+// out: a counting sort on the bucket, then each bucket's few by insertion
+// (a bucket of more than 16 by a sort); O(n) where the buckets hold a few
+// each (a segment's candidates or contacts). count: scratch
+template<class T, class Bucket, class Less>
+void bucketSort
+(
+    const std::vector<T>& in,
+    std::vector<T>& out,
+    const size_t nb,
+    Bucket&& bucket,
+    Less&& less,
+    std::vector<size_t>& count
+)
+{
+    count.assign(nb + 1, 0);
+    for (const T& x : in) ++count[bucket(x) + 1];
+    for (size_t b = 1; b <= nb; ++b) count[b] += count[b - 1];
+    out.resize(in.size());
+    for (const T& x : in) out[count[bucket(x)]++] = x;
+    // count[b] now ends bucket b
+    size_t begin = 0;
+    for (size_t b = 0; b < nb; ++b)
+    {
+        const size_t end = count[b];
+        if (end - begin > 16)
+        {
+            std::sort(out.begin() + long(begin), out.begin() + long(end), less);
+        }
+        else
+        {
+            for (size_t i = begin + 1; i < end; ++i)
+            {
+                const T v = out[i];
+                size_t j = i;
+                for (; j > begin && less(v, out[j - 1]); --j) out[j] = out[j - 1];
+                out[j] = v;
+            }
+        }
+        begin = end;
+    }
+}
+
+} // End namespace
+
 void SystemParameters::check() const
 {
     auto fail = [](const std::string& entry, const std::string& rule)
@@ -570,35 +618,17 @@ void ChainSystem::searchCandidates(double maxGap)
     // counting sort on the first segment, then each segment's few
     // candidates by insertion (O(n): a comparison sort of the list was 4 %
     // of a rotary drum's run, its list searched again every sub-step)
-    {
-        const size_t nc = candidates_.size();
-        std::vector<size_t>& count = radixCount_;
-        count.assign(size_t(nReal) + 1, 0);
-        for (const Candidate& c : candidates_) ++count[size_t(c.a) + 1];
-        for (size_t k = 1; k <= size_t(nReal); ++k) count[k] += count[k - 1];
-        std::vector<Candidate>& sorted = candScratch_;
-        sorted.resize(nc);
-        for (const Candidate& c : candidates_) sorted[count[c.a]++] = c;
-        auto less = [](const Candidate& x, const Candidate& y)
+    bucketSort
+    (
+        candidates_, candScratch_, size_t(nReal),
+        [](const Candidate& c) { return size_t(c.a); },
+        [](const Candidate& x, const Candidate& y)
         {
             return std::tie(x.b, x.shift) < std::tie(y.b, y.shift);
-        };
-        // count[a] now ends segment a's run
-        size_t begin = 0;
-        for (size_t a = 0; a < size_t(nReal); ++a)
-        {
-            const size_t end = count[a];
-            for (size_t i = begin + 1; i < end; ++i)
-            {
-                const Candidate c = sorted[i];
-                size_t j = i;
-                for (; j > begin && less(c, sorted[j - 1]); --j) sorted[j] = sorted[j - 1];
-                sorted[j] = c;
-            }
-            begin = end;
-        }
-        candidates_.swap(sorted);
-    }
+        },
+        radixCount_
+    );
+    candidates_.swap(candScratch_);
     if (!images_.empty())
     {
         // a pair across a periodic plane can be found from both sides
@@ -1627,46 +1657,22 @@ void ChainSystem::keyOrder(const std::vector<Contact>& cs) const
     const uint64_t stray = strayKeys();
     const size_t nSeg = size_t(nSegments());
     auto& kv = keyScratch_;
-    auto& out = keyOrder_;
     kv.resize(n);
-    out.resize(n);
     for (size_t k = 0; k < n; ++k) kv[k] = {cs[k].key, uint32_t(k)};
-    // bucket nSeg: the stray keys
-    auto bucket = [&](uint64_t key)
-    {
-        return key >= stray ? nSeg : std::min(size_t(key >> 36), nSeg);
-    };
-    std::vector<size_t>& count = radixCount_;
-    count.assign(nSeg + 2, 0);
-    for (const auto& e : kv) ++count[bucket(e.first) + 1];
-    for (size_t b = 1; b <= nSeg + 1; ++b) count[b] += count[b - 1];
-    for (const auto& e : kv) out[count[bucket(e.first)]++] = e;
-    // count[b] now ends bucket b: each bucket by key (a segment's few by
-    // insertion, the strays' by a sort)
-    size_t begin = 0;
-    for (size_t b = 0; b <= nSeg; ++b)
-    {
-        const size_t end = count[b];
-        if (end - begin > 16)
+    // by the key's first segment; bucket nSeg: the stray keys
+    bucketSort
+    (
+        kv, keyOrder_, nSeg + 1,
+        [&](const std::pair<uint64_t, uint32_t>& e)
         {
-            std::sort(out.begin() + long(begin), out.begin() + long(end));
-        }
-        else
+            return e.first >= stray ? nSeg : std::min(size_t(e.first >> 36), nSeg);
+        },
+        [](const std::pair<uint64_t, uint32_t>& x, const std::pair<uint64_t, uint32_t>& y)
         {
-            for (size_t i = begin + 1; i < end; ++i)
-            {
-                const auto v = out[i];
-                size_t j = i;
-                while (j > begin && v.first < out[j - 1].first)
-                {
-                    out[j] = out[j - 1];
-                    --j;
-                }
-                out[j] = v;
-            }
-        }
-        begin = end;
-    }
+            return x < y;
+        },
+        radixCount_
+    );
 }
 
 

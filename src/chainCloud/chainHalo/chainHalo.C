@@ -356,43 +356,32 @@ void Foam::chainHalo::sumChanges
     if (singleRound_)
     {
         // to each neighbour: the changes here of its chains (their ghosts
-        // here), then those of the chains sent to it (the only other copy)
+        // here), then those of the chains sent to it (the only other copy);
+        // from it the same of ours and of its own, as long
+        auto put = [&](std::vector<double>& o, const label k)
+        {
+            const double* d = delta(int(k));
+            o.insert(o.end(), d, d + chains[k].nDofs());
+        };
+        auto take = [&](const double*& p, const label k)
+        {
+            double* d = delta(int(k));
+            for (int j = 0; j < chains[k].nDofs(); ++j) d[j] = *p++;
+        };
         forAll(procs_, q)
         {
             std::vector<double>& o = out_[q];
             o.clear();
-            for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k)
-            {
-                const double* d = delta(int(k));
-                o.insert(o.end(), d, d + chains[k].nDofs());
-            }
-            for (const label k : send_[q])
-            {
-                const double* d = delta(int(k));
-                o.insert(o.end(), d, d + chains[k].nDofs());
-            }
-            size_t n = 0;
-            for (const label k : send_[q]) n += size_t(chains[k].nDofs());
-            for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k)
-            {
-                n += size_t(chains[k].nDofs());
-            }
-            recv_[q].resize(n);
+            for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k) put(o, k);
+            for (const label k : send_[q]) put(o, k);
+            recv_[q].resize(o.size());
         }
         transfer(out_, recv_);
         forAll(procs_, q)
         {
             const double* p = recv_[q].data();
-            for (const label k : send_[q])
-            {
-                double* d = delta(int(k));
-                for (int j = 0; j < chains[k].nDofs(); ++j) d[j] = *p++;
-            }
-            for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k)
-            {
-                double* d = delta(int(k));
-                for (int j = 0; j < chains[k].nDofs(); ++j) d[j] = *p++;
-            }
+            for (const label k : send_[q]) take(p, k);
+            for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k) take(p, k);
         }
         clocked();
         return;
