@@ -285,8 +285,10 @@ void ChainSystem::indexSegments()
     minDiameter_ = std::numeric_limits<double>::max();
     maxDiameter_ = 0;
     minMass_ = std::numeric_limits<double>::max();
+    dofsTotal_ = 0;
     for (size_t c = 0; c < chains_.size(); ++c)
     {
+        dofsTotal_ += size_t(chains_[c].nDofs());
         chainFirst_.push_back(int(owner_.size()));
         for (int s = 0; s < chains_[c].nSegments(); ++s)
         {
@@ -1024,32 +1026,33 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
     {
         c.nA = chains_[c.ca].nDofs();
         c.nB = (c.cb >= 0 && c.cb != c.ca) ? chains_[c.cb].nDofs() : 0;
-        total += 2*nr*(c.nA + c.nB);
+        c.off = total;
+        total += size_t(2*nr*(c.nA + c.nB) + nr*nr);
     }
     arena_.resize(total);
 
     Mat3X G, GB;
-    size_t off = 0;
     for (Contact& c : cs)
     {
-        // local frame
+        // local frame n, t1, t2
+        Vec3 t1, t2;
         if (two)
         {
             c.n.z() = 0;
             c.n.normalize();
-            c.t1 = Vec3(-c.n.y(), c.n.x(), 0);
-            c.t2 = Vec3::UnitZ();
+            t1 = Vec3(-c.n.y(), c.n.x(), 0);
+            t2 = Vec3::UnitZ();
         }
         else
         {
             const Vec3 ref = std::abs(c.n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
-            c.t1 = c.n.cross(ref).normalized();
-            c.t2 = c.n.cross(c.t1);
+            t1 = c.n.cross(ref).normalized();
+            t2 = c.n.cross(t1);
         }
         Eigen::Matrix<double, 3, 3> Rt;
         Rt.row(0) = c.n.transpose();
-        Rt.row(1) = c.t1.transpose();
-        Rt.row(2) = c.t2.transpose();
+        Rt.row(1) = t1.transpose();
+        Rt.row(2) = t2.transpose();
 
         // J = (R^T G) rows 0..nr-1, K = M^-1 J^T, W = J K: plain loops into
         // the arena, no temporaries
@@ -1078,27 +1081,28 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
             A.pointJacobian(c.sb, c.pB, GB);
             G -= GB;
         }
-        c.offJA = off; off += nr*c.nA;
-        c.offKA = off; off += nr*c.nA;
-        fill(A, G, c.offJA, c.offKA, c.nA);
+        fill(A, G, c.off, offKA(c, nr), c.nA);
 
         c.vWall.setZero();
         if (c.nB > 0)
         {
             const Chain& B = chains_[c.cb];
             B.pointJacobian(c.sb, c.pB, GB);
-            c.offJB = off; off += nr*c.nB;
-            c.offKB = off; off += nr*c.nB;
-            fill(B, GB, c.offJB, c.offKB, c.nB);
+            fill(B, GB, offJB(c, nr), offKB(c, nr), c.nB);
         }
         else if (c.cb < 0)
         {
             c.vWall = Rt*walls_[c.sb].velocityAt(c.pB);
             if (two) c.vWall.z() = 0;
         }
-        if (two) W(2, 2) = 1;
-        c.W = W;
+        double* Wc = arena_.data() + offW(c, nr);
+        for (int b = 0; b < nr; ++b)
+        {
+            for (int a = 0; a < nr; ++a) Wc[a + nr*b] = W(a, b);
+        }
         c.lambda.setZero();
+        // (while the rows and the chains are in cache)
+        c.vn0 = normalVelocity(c);
     }
 }
 
@@ -1108,16 +1112,16 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
 double ChainSystem::normalVelocity(const Contact& c) const
 {
     // J_A u_A - J_B u_B - v_wall, the normal row alone
-    const int nr = (p_.dim == Dimension::two) ? 2 : 3;
+    const int nr = nRows();
     double v = 0;
     {
-        const double* J = arena_.data() + c.offJA;
+        const double* J = arena_.data() + c.off;
         const double* u = chains_[c.ca].speeds().data();
         for (int j = 0; j < c.nA; ++j) v += J[nr*j]*u[j];
     }
     if (c.nB > 0)
     {
-        const double* J = arena_.data() + c.offJB;
+        const double* J = arena_.data() + offJB(c, nr);
         const double* u = chains_[c.cb].speeds().data();
         for (int j = 0; j < c.nB; ++j) v -= J[nr*j]*u[j];
     }
@@ -1127,9 +1131,9 @@ double ChainSystem::normalVelocity(const Contact& c) const
 
 void ChainSystem::applyImpulse(const Contact& c, const Vec3& d)
 {
-    const int nr = (p_.dim == Dimension::two) ? 2 : 3;
+    const int nr = nRows();
     {
-        const double* K = arena_.data() + c.offKA;
+        const double* K = arena_.data() + offKA(c, nr);
         double* u = chains_[c.ca].speedsRef().data();
         for (int k = 0; k < nr; ++k)
         {
@@ -1140,7 +1144,7 @@ void ChainSystem::applyImpulse(const Contact& c, const Vec3& d)
     }
     if (c.nB > 0)
     {
-        const double* K = arena_.data() + c.offKB;
+        const double* K = arena_.data() + offKB(c, nr);
         double* u = chains_[c.cb].speedsRef().data();
         for (int k = 0; k < nr; ++k)
         {
@@ -1152,9 +1156,14 @@ void ChainSystem::applyImpulse(const Contact& c, const Vec3& d)
 }
 
 
-int ChainSystem::solve(std::vector<Contact>& cs, bool friction)
+int ChainSystem::solve(std::vector<Contact>& cs, bool friction, bool warmed)
 {
-    return (p_.dim == Dimension::two) ? solveT<2>(cs, friction) : solveT<3>(cs, friction);
+    if (warmed && memoryFound_.size() != cs.size())
+    {
+        throw std::logic_error("ChainSystem::solve: warmed contacts not the ones warmStart took");
+    }
+    return (p_.dim == Dimension::two)
+        ? solveT<2>(cs, friction, warmed) : solveT<3>(cs, friction, warmed);
 }
 
 
@@ -1228,7 +1237,7 @@ inline double relaxRow(Row& r, const double mu)
 
 
 template<int NR>
-int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
+int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warmed)
 {
     // Projected Gauss-Seidel on the contact impulses. Sweeps alternate
     // direction (symmetric Gauss-Seidel) over the contacts, which
@@ -1244,30 +1253,96 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
     }
     const double mu = friction ? p_.contact.friction : 0.0;
 
-    // only the chains in contact are gathered: O(contacts), not O(chains)
+    // One pass over the contacts gathers the speeds of the chains in
+    // contact (each chain's on first use: O(contacts), not O(chains)) and
+    // builds the rows; the passes after it read the rows and a 16-byte
+    // record of each contact's chains and segments, not the contacts (a
+    // pass each over a million contacts' records was a tenth of a dense
+    // bed's step)
     speedOffset_.assign(chains_.size(), size_t(-1));
     touched_.clear();
+    touchedIndex_.resize(chains_.size());
+    if (flat_.size() < dofsTotal_) flat_.resize(dofsTotal_);
     size_t nFlat = 0;
-    for (const Contact& c : cs)
+    auto take = [&](const int ch)
     {
-        for (const int ch : {c.ca, c.nB > 0 ? c.cb : -1})
+        if (speedOffset_[size_t(ch)] == size_t(-1))
         {
-            if (ch < 0 || speedOffset_[ch] != size_t(-1)) continue;
-            speedOffset_[ch] = nFlat;
-            nFlat += chains_[ch].nDofs();
+            const VecX& u = chains_[size_t(ch)].speeds();
+            if (nFlat + size_t(u.size()) > flat_.size())
+            {
+                throw std::logic_error("ChainSystem::solve: the chains changed since they were indexed");
+            }
+            speedOffset_[size_t(ch)] = nFlat;
+            std::copy(u.data(), u.data() + u.size(), flat_.data() + nFlat);
+            nFlat += size_t(u.size());
+            touchedIndex_[size_t(ch)] = int(touched_.size());
             touched_.push_back(ch);
         }
-    }
-    flat_.resize(nFlat);
-    for (const int ch : touched_)
-    {
-        const VecX& u = chains_[ch].speeds();
-        std::copy(u.data(), u.data() + u.size(), flat_.data() + speedOffset_[ch]);
-    }
+        return touchedIndex_[size_t(ch)];
+    };
 
     // (the rows are kept by the system: no allocation per solve, which at
     // a million contacts the allocator would hand back to the kernel and
     // fault in again every time)
+    using Row = SolverRow<NR>;
+    std::vector<Row>& rows = solverRows<NR>();
+    rows.resize(nc);
+    solvePairs_.resize(nc);
+    const double* arena = arena_.data();
+    // 1/W_nn and the inverse of the tangential block
+    auto invert = [](Row& r)
+    {
+        r.invWn = 1/r.W[0];
+        if (NR == 2)
+        {
+            r.iT[0] = 1/r.W[1 + NR];
+        }
+        else
+        {
+            const double a = r.W[1 + NR], b = r.W[1 + NR*(NR - 1)];
+            const double e = r.W[NR - 1 + NR], f = r.W[NR - 1 + NR*(NR - 1)];
+            const double idet = 1/(a*f - b*e);
+            r.iT[0] = f*idet; r.iT[1] = -b*idet; r.iT[2] = -e*idet; r.iT[3] = a*idet;
+        }
+    };
+    for (size_t k = 0; k < nc; ++k)
+    {
+        const Contact& c = cs[k];
+        SolvePair& q = solvePairs_[k];
+        q.la = take(c.ca);
+        q.lb = (c.nB > 0) ? take(c.cb) : -1;
+        q.segA = chainFirst_[size_t(c.ca)] + c.sa;
+        q.segB = (c.cb >= 0) ? chainFirst_[size_t(c.cb)] + c.sb : -1;
+        Row& r = rows[k];
+        r.JA = arena + c.off; r.KA = arena + offKA(c, NR);
+        r.JB = arena + offJB(c, NR); r.KB = arena + offKB(c, NR);
+        r.uA = flat_.data() + speedOffset_[size_t(c.ca)];
+        r.uB = (c.nB > 0) ? flat_.data() + speedOffset_[size_t(c.cb)] : nullptr;
+        r.nA = c.nA; r.nB = c.nB;
+        const double* W = arena + offW(c, NR);
+        for (int a = 0; a < NR*NR; ++a) r.W[a] = W[a];
+        for (int a = 0; a < NR; ++a)
+        {
+            r.lambda[a] = c.lambda(a);
+            r.vW[a] = c.vWall(a);
+        }
+        r.lo = c.lo; r.target = c.target;
+        if (!exchange_) invert(r);
+        if (warmed && memoryFound_[k])
+        {
+            // the warm start, as applyImpulse would (the same sums in the
+            // same order) but on the gathered speeds, not the chains'
+            for (int a = 0; a < NR; ++a)
+            {
+                const double d = r.lambda[a];
+                if (d == 0) continue;
+                for (int j = 0; j < r.nA; ++j) r.uA[j] += r.KA[j + r.nA*a]*d;
+                for (int j = 0; j < r.nB; ++j) r.uB[j] -= r.KB[j + r.nB*a]*d;
+            }
+        }
+    }
+
     // With an exchange, a shared chain in contact on n > 1 processors
     // has its mass split among them (Tonge, Benevolenski & Voroshilov,
     // ACM TOG 31(4), 2012: mass splitting for parallel rigid bodies): each
@@ -1286,43 +1361,22 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
             const int n = (here(k) ? 1 : 0) + int(std::lround(delta_[deltaOffset_[size_t(k)]]));
             splitN_[size_t(k)] = std::max(1, n);
         }
-    }
-    using Row = SolverRow<NR>;
-    std::vector<Row>& rows = solverRows<NR>();
-    rows.resize(nc);
-    const double* arena = arena_.data();
-    if (exchange_)
-    {
+        auto splitOf = [&](const int l) { return l < 0 ? 1 : splitN_[size_t(touched_[size_t(l)])]; };
         // room for the split chains' scaled K = n M^-1 J^T
         size_t need = 0;
-        for (const Contact& c : cs)
+        for (size_t k = 0; k < nc; ++k)
         {
-            if (splitN_[size_t(c.ca)] > 1) need += size_t(NR*c.nA);
-            if (c.nB > 0 && splitN_[size_t(c.cb)] > 1) need += size_t(NR*c.nB);
+            const SolvePair& q = solvePairs_[k];
+            if (splitOf(q.la) > 1) need += size_t(NR*rows[k].nA);
+            if (splitOf(q.lb) > 1) need += size_t(NR*rows[k].nB);
         }
         kSplit_.resize(need);
-    }
-    size_t kUsed = 0;
-    for (size_t k = 0; k < nc; ++k)
-    {
-        const Contact& c = cs[k];
-        Row& r = rows[k];
-        r.JA = arena + c.offJA; r.KA = arena + c.offKA;
-        r.JB = arena + c.offJB; r.KB = arena + c.offKB;
-        r.uA = flat_.data() + speedOffset_[c.ca];
-        r.uB = (c.nB > 0) ? flat_.data() + speedOffset_[c.cb] : nullptr;
-        r.nA = c.nA; r.nB = c.nB;
-        for (int a = 0; a < NR; ++a)
+        size_t kUsed = 0;
+        for (size_t k = 0; k < nc; ++k)
         {
-            for (int b = 0; b < NR; ++b) r.W[a + NR*b] = c.W(a, b);
-            r.lambda[a] = c.lambda(a);
-            r.vW[a] = c.vWall(a);
-        }
-        r.lo = c.lo; r.target = c.target;
-        if (exchange_)
-        {
-            const int sA = splitN_[size_t(c.ca)];
-            const int sB = (c.nB > 0) ? splitN_[size_t(c.cb)] : 1;
+            Row& r = rows[k];
+            const int sA = splitOf(solvePairs_[k].la);
+            const int sB = splitOf(solvePairs_[k].lb);
             if (sA > 1 || sB > 1)
             {
                 // W = n_A J_A K_A + n_B J_B K_B with the scaled K
@@ -1341,21 +1395,10 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
                             for (int j = 0; j < n; ++j) W[a + NR*b] += J[a + NR*j]*K[j + n*b];
                 };
                 part(r.JA, r.KA, r.nA, sA);
-                if (c.nB > 0) part(r.JB, r.KB, r.nB, sB);
+                if (r.nB > 0) part(r.JB, r.KB, r.nB, sB);
                 for (int a = 0; a < NR*NR; ++a) r.W[a] = W[a];
             }
-        }
-        r.invWn = 1/r.W[0];
-        if (NR == 2)
-        {
-            r.iT[0] = 1/r.W[1 + NR];
-        }
-        else
-        {
-            const double a = r.W[1 + NR], b = r.W[1 + NR*(NR - 1)];
-            const double e = r.W[NR - 1 + NR], f = r.W[NR - 1 + NR*(NR - 1)];
-            const double idet = 1/(a*f - b*e);
-            r.iT[0] = f*idet; r.iT[1] = -b*idet; r.iT[2] = -e*idet; r.iT[3] = a*idet;
+            invert(r);
         }
     }
 
@@ -1364,27 +1407,21 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
     // result does not depend on other islands (a processor holding only
     // some of them gets the same as a serial run), and an island at rest
     // stops early. Within an island the contacts keep their height order.
+    // (touched_ holds the chains in order of first use, touchedIndex_ maps
+    // a chain to its place there, speedOffset_ to its speeds in flat_)
     islandOf_.assign(touched_.size(), 0);
     std::vector<int>& parent = islandOf_;
     for (size_t k = 0; k < parent.size(); ++k) parent[k] = int(k);
-    auto local = [&](int ch)
-    {
-        // touched_ holds the chains in order of first use; speedOffset_
-        // maps a chain to its place in flat_, touchedIndex_ to touched_
-        return touchedIndex_[ch];
-    };
-    touchedIndex_.resize(chains_.size());
-    for (size_t k = 0; k < touched_.size(); ++k) touchedIndex_[touched_[k]] = int(k);
     auto find = [&](int a)
     {
         while (parent[a] != a) { parent[a] = parent[parent[a]]; a = parent[a]; }
         return a;
     };
-    for (const Contact& c : cs)
+    for (const SolvePair& q : solvePairs_)
     {
-        if (c.nB > 0)
+        if (q.lb >= 0)
         {
-            const int a = find(local(c.ca)), b = find(local(c.cb));
+            const int a = find(q.la), b = find(q.lb);
             if (a != b) parent[std::max(a, b)] = std::min(a, b);
         }
     }
@@ -1393,7 +1430,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
     // O(n log n) every solve)
     order_.resize(nc);
     islandKey_.resize(nc);
-    for (size_t k = 0; k < nc; ++k) islandKey_[k] = find(local(cs[k].ca));
+    for (size_t k = 0; k < nc; ++k) islandKey_[k] = find(solvePairs_[k].la);
     {
         std::vector<size_t>& count = radixCount_;
         count.assign(touched_.size() + 1, 0);
@@ -1447,9 +1484,9 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
         stats_.contactSweeps += long(ni)*it;
         for (size_t kk = 0; kk < ni; ++kk)
         {
-            const Contact& c = cs[order_[b0 + kk]];
-            segWork_[size_t(chainFirst_[c.ca] + c.sa)] += it;
-            if (c.cb >= 0) segWork_[size_t(chainFirst_[c.cb] + c.sb)] += it;
+            const SolvePair& q = solvePairs_[order_[b0 + kk]];
+            segWork_[size_t(q.segA)] += it;
+            if (q.segB >= 0) segWork_[size_t(q.segB)] += it;
         }
     };
 
@@ -1592,8 +1629,8 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction)
     return itMax;
 }
 
-template int ChainSystem::solveT<2>(std::vector<Contact>&, bool);
-template int ChainSystem::solveT<3>(std::vector<Contact>&, bool);
+template int ChainSystem::solveT<2>(std::vector<Contact>&, bool, bool);
+template int ChainSystem::solveT<3>(std::vector<Contact>&, bool, bool);
 
 
 void ChainSystem::warmStart
@@ -1603,11 +1640,14 @@ void ChainSystem::warmStart
 {
     // The contacts come in the order of their heights, the memory in the
     // order of the keys: looked up in the order of the keys (keyOrder), in
-    // one walk through the memory, then applied in the contacts' order,
-    // the same sums as a lookup per contact. (A bisection per contact
-    // took 8.9 % of the 1,000-chain impulse bed's time, the memory's sort
-    // when stored 7.7 %; a walk from the last one found, in the contacts'
-    // order, started each search from a cold place in the memory.)
+    // one walk through the memory; the solve applies them in the
+    // contacts' order to the speeds it gathers, the same sums as a lookup
+    // and an impulse per contact. (A bisection per contact took 8.9 % of
+    // the 1,000-chain impulse bed's time, the memory's sort when stored
+    // 7.7 %; a walk from the last one found, in the contacts' order,
+    // started each search from a cold place in the memory; the impulses
+    // applied to the chains here, 5 % at 10,000 chains, each a visit to a
+    // chain out of cache.)
     keyOrder(cs);
     std::vector<const Vec3*>& found = memoryFound_;
     found.assign(cs.size(), nullptr);
@@ -1626,18 +1666,23 @@ void ChainSystem::warmStart
         Vec3 l = *found[k];
         l(0) = std::max(l(0), c.lo);
         c.lambda = l;
-        applyImpulse(c, l);
     }
 }
 
 
 void ChainSystem::store
 (
-    const std::vector<Contact>& cs, KeyCache& cache
+    const std::vector<Contact>& cs, KeyCache& cache, const bool ordered
 ) const
 {
-    // in the order of the keys: the memory needs no sort
-    keyOrder(cs);
+    // in the order of the keys: the memory needs no sort (the keys sorted
+    // again, unless warmStart just sorted these: 2.9 % of a 10,000-chain
+    // bed's time went to keyOrder with both sorting)
+    if (!ordered) keyOrder(cs);
+    else if (keyOrder_.size() != cs.size())
+    {
+        throw std::logic_error("ChainSystem::store: the contacts are not the ones warmStart ordered");
+    }
     cache.clear();
     cache.reserve(cs.size());
     for (const auto& e : keyOrder_)
@@ -2040,11 +2085,11 @@ double ChainSystem::substep(double hMax)
             {
                 const double vn = normalVelocity(c);
                 if (resting(c.gap, vn)) continue;
-                ConstRowMap JA(arena_.data() + c.offJA, nr, c.nA);
+                ConstRowMap JA(arena_.data() + c.off, nr, c.nA);
                 double an = JA.row(0).dot(chains_[c.ca].acceleration());
                 if (c.nB > 0)
                 {
-                    ConstRowMap JB(arena_.data() + c.offJB, nr, c.nB);
+                    ConstRowMap JB(arena_.data() + offJB(c, nr), nr, c.nB);
                     an -= JB.row(0).dot(chains_[c.cb].acceleration());
                 }
                 // smallest s > 0 with gap + vn s + an s^2/2 = 0
@@ -2127,8 +2172,8 @@ double ChainSystem::substep(double hMax)
         }
         beginShared();
         warmStart(active, specCache_);
-        stats_.iterations += solve(active, true);
-        store(active, specCache_);
+        stats_.iterations += solve(active, true, true);
+        store(active, specCache_, true);
         // the impacts stopped here at contact: the end of the step sends
         // them apart at e times their approach speed
         for (size_t k = 0; k < active.size(); ++k)
@@ -2277,11 +2322,9 @@ double ChainSystem::substep(double hMax)
         else narrowPhase(gapEnd, contacts_);
         std::vector<Contact>& touching = touchScratch_;
         touching.clear();
-        for (Contact& c : contacts_) c.vn0 = 0;
         buildRows(contacts_);
         for (Contact& c : contacts_)
         {
-            c.vn0 = normalVelocity(c);
             const bool impact = c.gap <= touch + std::max(0.0, -c.vn0)*0.01*h;
             if (impact || resting(c.gap, c.vn0)) touching.push_back(c);
         }
@@ -2292,7 +2335,7 @@ double ChainSystem::substep(double hMax)
         for (Contact& c : contacts_) { c.target = 0; c.lo = 0; }
         beginShared();
         warmStart(contacts_, impactCache_);
-        stats_.iterations += solve(contacts_, true);
+        stats_.iterations += solve(contacts_, true, true);
 
         // Poisson restitution: P_r = e P_c for real impacts. An impact that
         // a speculative contact stopped (its compression impulse split
@@ -2353,7 +2396,7 @@ double ChainSystem::substep(double hMax)
             stats_.iterations += solve(contacts_, true);
             if (nImp > 0) stats_.lastImpactTime = t_;
         }
-        store(contacts_, impactCache_);
+        store(contacts_, impactCache_, true);
 
         // the velocity-dependent accelerations follow the impulses, for the
         // chains that took any (the others' stay as the kick left them, so

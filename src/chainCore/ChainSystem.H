@@ -357,25 +357,35 @@ private:
     struct WallCandidate { uint32_t seg, wall; int shift = 0; };
     struct Periodic { Vec3 shift, n; double lo, hi; };
 
+    //- A contact of the impulse solver and its rows
+    //  (208 bytes, the fields every pass reads in its first 64: a dense
+    //  bed's passes over a million contacts stream them from memory; the
+    //  friction directions, the solver's W and the rows' offsets, which
+    //  made it 352 bytes, are derived or kept in the arena)
     struct Contact
     {
         int ca = 0, sa = 0, cb = -1, sb = 0;   // chain/segment; cb = -1: wall sb
+        int nA = 0, nB = 0;     // speed lengths of the rows' chains (nB 0: a wall or ca itself)
         int feature = 0;
+        // the rows in the arena from here, column major: J_A (nr x nA), K_A
+        // = M_A^-1 J_A^T (nA x nr), J_B and K_B (nB), W = J M^-1 J^T (nr x nr)
+        size_t off = 0;
         uint64_t key = 0;
-        Vec3 pA = Vec3::Zero(), pB = Vec3::Zero(), n = Vec3::UnitY();
-        Vec3 t1 = Vec3::UnitX(), t2 = Vec3::UnitZ();
         double gap = 0;
         double weight = 1;      // 1/n of a pair touching at n points (soft models)
-        // solver rows
-        int nA = 0, nB = 0;
-        size_t offJA = 0, offKA = 0, offJB = 0, offKB = 0;
-        Mat3 W = Mat3::Identity();
-        Vec3 vWall = Vec3::Zero();      // wall velocity, local frame
+        Vec3 pA = Vec3::Zero(), pB = Vec3::Zero(), n = Vec3::UnitY();
+        Vec3 vWall = Vec3::Zero();      // wall velocity, local frame (n, t1, t2)
         Vec3 lambda = Vec3::Zero();     // accumulated impulse, local frame
         double target = 0;      // normal velocity target
         double lo = 0;          // lower bound of the normal impulse
         double vn0 = 0;         // normal velocity before impulses
     };
+    //- Where a contact's rows start in the arena (nr rows: 2 in 2D, 3 in 3D)
+    static size_t offKA(const Contact& c, int nr) { return c.off + size_t(nr*c.nA); }
+    static size_t offJB(const Contact& c, int nr) { return c.off + size_t(2*nr*c.nA); }
+    static size_t offKB(const Contact& c, int nr) { return c.off + size_t(2*nr*c.nA + nr*c.nB); }
+    static size_t offW(const Contact& c, int nr) { return c.off + size_t(2*nr*(c.nA + c.nB)); }
+    int nRows() const { return (p_.dim == Dimension::two) ? 2 : 3; }
 
     //- One sub-step of at most hMax, shortened at an impact; returns h taken
     double substep(double hMax);
@@ -438,12 +448,15 @@ private:
     struct SegmentMotion { Vec3 c, v, w; double m; };
     //- A soft contact's segments (contactCounts)
     struct SoftContact { uint32_t a, b; bool wall; };
+    //- The contacts' rows, and their normal relative speeds into vn0
     void buildRows(std::vector<Contact>& cs);
     //- A contact's normal relative speed from the chains' speeds
     //  (negative approaching)
     double normalVelocity(const Contact& c) const;
     void applyImpulse(const Contact& c, const Vec3& dLambda);
-    int solve(std::vector<Contact>& cs, bool friction);
+    //- The contacts' impulses by projected Gauss-Seidel; warmed: the
+    //  impulses warmStart took from the memory are applied first
+    int solve(std::vector<Contact>& cs, bool friction, bool warmed = false);
     //- A contact's hot data in the impulse solver (NR rows: 2 in 2D, 3 in 3D)
     template<int NR>
     struct SolverRow
@@ -460,9 +473,15 @@ private:
     std::vector<SolverRow<2>> rows2_;
     std::vector<SolverRow<3>> rows3_;
     template<int NR> std::vector<SolverRow<NR>>& solverRows();
-    template<int NR> int solveT(std::vector<Contact>& cs, bool friction);
+    template<int NR> int solveT(std::vector<Contact>& cs, bool friction, bool warmed);
+    //- The impulses of the contacts cs in the memory into their lambda
+    //  (the normal one at least lo), which contacts in memoryFound_; the
+    //  next solve(cs, friction, true) applies them
     void warmStart(std::vector<Contact>& cs, const KeyCache& cache);
-    void store(const std::vector<Contact>& cs, KeyCache& cache) const;
+    //- The contacts' impulses into the memory; ordered: keyOrder_ is
+    //  still theirs (warmStart(cs) the last to order, cs unchanged since
+    //  but for the impulses)
+    void store(const std::vector<Contact>& cs, KeyCache& cache, bool ordered = false) const;
     //- The contacts cs in the order of their keys (the memory's), into
     //  keyOrder_ as (key, index in cs) pairs: by a
     //  counting sort on their first segment, then each segment's few by
@@ -595,6 +614,11 @@ private:
     std::vector<int> islandOf_, touchedIndex_, islandKey_;
     std::vector<size_t> order_;
     std::vector<double> flat_;
+    size_t dofsTotal_ = 0;      // the chains' speed lengths summed (indexSegments)
+    //- A contact's chains (their places in touched_; lb -1: none) and
+    //  segments (global; segB -1: a wall) in solveT
+    struct SolvePair { int la, lb, segA, segB; };
+    std::vector<SolvePair> solvePairs_;
     std::vector<double> arena_;
     KeyCache specCache_, impactCache_, history_, historyNew_;
     //- Impacts caught by speculative contacts in this sub-step: their
