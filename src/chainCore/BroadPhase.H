@@ -22,6 +22,7 @@ Description
 #define chainCore_BroadPhase_H
 
 #include "Types.H"
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -92,8 +93,9 @@ private:
     std::vector<double> slotReach_;
     std::vector<uint32_t> slotTag_;
 
-    //- f(slot_i, slot_j) once for every pair of items i < j in
-    //  neighbouring cells, slots in cell order
+    //- f(slot_s, slot_k) once for every pair of items in neighbouring
+    //  cells, s < k (slots in cell order: the items' order is the
+    //  callers')
     template<class F>
     void forEachSlotPair(F&& f) const;
 
@@ -112,7 +114,6 @@ void BroadPhase::forEachSlotPair(F&& f) const
     // items in bucket order: the neighbours' buckets are then mostly warm
     for (size_t slot = 0; slot < n; ++slot)
     {
-        const uint32_t i = item_[slot];
         const Cell c = slotCell_[slot];
         int nseen = 0;
         for (long dz = -nz; dz <= nz; ++dz)
@@ -124,10 +125,11 @@ void BroadPhase::forEachSlotPair(F&& f) const
             for (int k = 0; k < nseen; ++k) if (seen[k] == b) { dup = true; break; }
             if (dup) continue;
             seen[nseen++] = b;
-            for (uint32_t k = start_[b]; k < start_[b + 1]; ++k)
-            {
-                if (item_[k] > i) f(slot, size_t(k));
-            }
+            // the pair from the lower slot: a bucket wholly below this slot
+            // is skipped, not tested item by item (half the visits, which
+            // a test of the items' order rejected one by one)
+            const size_t end = start_[b + 1];
+            for (size_t k = std::max(size_t(start_[b]), slot + 1); k < end; ++k) f(slot, k);
         }
     }
 }
@@ -136,7 +138,15 @@ void BroadPhase::forEachSlotPair(F&& f) const
 template<class F>
 void BroadPhase::forEachPair(F&& f) const
 {
-    forEachSlotPair([&](size_t s, size_t k) { f(item_[s], item_[k]); });
+    forEachSlotPair
+    (
+        [&](size_t s, size_t k)
+        {
+            const uint32_t i = item_[s], j = item_[k];
+            if (i < j) f(i, j);
+            else f(j, i);
+        }
+    );
 }
 
 
@@ -150,7 +160,9 @@ void BroadPhase::forEachNear(double gap, F&& f) const
             const double r = slotReach_[s] + slotReach_[k] + gap;
             if ((slotX_[s] - slotX_[k]).squaredNorm() <= r*r)
             {
-                f(item_[s], item_[k], slotTag_[s], slotTag_[k]);
+                const uint32_t i = item_[s], j = item_[k];
+                if (i < j) f(i, j, slotTag_[s], slotTag_[k]);
+                else f(j, i, slotTag_[k], slotTag_[s]);
             }
         }
     );

@@ -614,23 +614,31 @@ void ChainSystem::searchCandidates(double maxGap)
         }
     );
 
-    // in the order of their segments, not of the grid's cells: the contacts
-    // come out of the narrow phase in an order that does not depend on
-    // where the segments lie, nor on when the list was searched. By a
-    // counting sort on the first segment, then each segment's few
-    // candidates by insertion (O(n): a comparison sort of the list was 4 %
-    // of a rotary drum's run, its list searched again every sub-step)
-    bucketSort
-    (
-        candidates_, candScratch_, size_t(nReal),
-        [](const Candidate& c) { return size_t(c.a); },
-        [](const Candidate& x, const Candidate& y)
-        {
-            return std::tie(x.b, x.shift) < std::tie(y.b, y.shift);
-        },
-        radixCount_
-    );
-    candidates_.swap(candScratch_);
+    // in the order of their segments, not of the grid's cells: the soft
+    // models' forces are summed in the candidates' order, which then does
+    // not depend on where the segments lie, nor on when the list was
+    // searched. By a counting sort on the first segment, then each
+    // segment's few candidates by insertion (O(n): a comparison sort of
+    // the list was 4 % of a rotary drum's run, its list searched again
+    // every sub-step). The impulse model's contacts are ordered by the
+    // narrow phase (by height, then key: a total order, whatever the
+    // candidates'), so they are left in the grid's order (the sort was a
+    // fifth of the search in the drum), but for the periodic images' pairs,
+    // whose duplicates the sort brings together
+    if (!model_->impulsive() || !images_.empty())
+    {
+        bucketSort
+        (
+            candidates_, candScratch_, size_t(nReal),
+            [](const Candidate& c) { return size_t(c.a); },
+            [](const Candidate& x, const Candidate& y)
+            {
+                return std::tie(x.b, x.shift) < std::tie(y.b, y.shift);
+            },
+            radixCount_
+        );
+        candidates_.swap(candScratch_);
+    }
     if (!images_.empty())
     {
         // a pair across a periodic plane can be found from both sides
