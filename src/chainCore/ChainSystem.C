@@ -942,13 +942,11 @@ void ChainSystem::narrowPhaseUnsorted
                 const auto& ob = owner_[pc.b];
                 c.cb = ob.first; c.sb = ob.second;
             }
-            c.feature = pc.feature;
             c.key = pc.key;
             c.n = pc.n;
             c.pA = pc.pA;
             c.pB = pc.pB;
             c.gap = pc.gap;
-            c.weight = pc.weight;
         },
         false, grow, wallHalf
     );
@@ -1115,6 +1113,32 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
 }
 
 
+namespace
+{
+
+// u_A += K_A d and u_B -= K_B d for a contact's rows K (n x nr, column
+// major; nB 0: no chain b), each component of d that is not 0 in turn:
+// an impulse d on a contact (applyImpulse) and the warm starts on the
+// solver's gathered speeds
+inline void addImpulse
+(
+    const int nr, const double* d,
+    const double* KA, double* uA, const int nA,
+    const double* KB, double* uB, const int nB
+)
+{
+    for (int k = 0; k < nr; ++k)
+    {
+        const double dk = d[k];
+        if (dk == 0) continue;
+        for (int j = 0; j < nA; ++j) uA[j] += KA[j + nA*k]*dk;
+        for (int j = 0; j < nB; ++j) uB[j] -= KB[j + nB*k]*dk;
+    }
+}
+
+} // End namespace
+
+
 // The two functions below are the solver's inner loop: plain loops over
 // the arena (column-major J: nr x n, K: n x nr), no temporaries
 double ChainSystem::normalVelocity(const Contact& c) const
@@ -1140,27 +1164,12 @@ double ChainSystem::normalVelocity(const Contact& c) const
 void ChainSystem::applyImpulse(const Contact& c, const Vec3& d)
 {
     const int nr = nRows();
-    {
-        const double* K = arena_.data() + offKA(c, nr);
-        double* u = chains_[c.ca].speedsRef().data();
-        for (int k = 0; k < nr; ++k)
-        {
-            const double dk = d(k);
-            if (dk == 0) continue;
-            for (int j = 0; j < c.nA; ++j) u[j] += K[j + c.nA*k]*dk;
-        }
-    }
-    if (c.nB > 0)
-    {
-        const double* K = arena_.data() + offKB(c, nr);
-        double* u = chains_[c.cb].speedsRef().data();
-        for (int k = 0; k < nr; ++k)
-        {
-            const double dk = d(k);
-            if (dk == 0) continue;
-            for (int j = 0; j < c.nB; ++j) u[j] -= K[j + c.nB*k]*dk;
-        }
-    }
+    addImpulse
+    (
+        nr, d.data(),
+        arena_.data() + offKA(c, nr), chains_[c.ca].speedsRef().data(), c.nA,
+        arena_.data() + offKB(c, nr), c.nB > 0 ? chains_[c.cb].speedsRef().data() : nullptr, c.nB
+    );
 }
 
 
@@ -1339,15 +1348,9 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         if (!exchange_) invert(r);
         if (warmed && memoryFound_[k])
         {
-            // the warm start, as applyImpulse would (the same sums in the
-            // same order) but on the gathered speeds, not the chains'
-            for (int a = 0; a < NR; ++a)
-            {
-                const double d = r.lambda[a];
-                if (d == 0) continue;
-                for (int j = 0; j < r.nA; ++j) r.uA[j] += r.KA[j + r.nA*a]*d;
-                for (int j = 0; j < r.nB; ++j) r.uB[j] -= r.KB[j + r.nB*a]*d;
-            }
+            // the warm start, as applyImpulse would but on the gathered
+            // speeds, not the chains'
+            addImpulse(NR, r.lambda, r.KA, r.uA, r.nA, r.KB, r.uB, r.nB);
         }
     }
 
@@ -2087,7 +2090,7 @@ double ChainSystem::substep(double hMax)
 
         if (p_.exactImpactTiming && cutsLeft_ > 0)
         {
-            const int nr = (p_.dim == Dimension::two) ? 2 : 3;
+            const int nr = nRows();
             double sMin = h;
             for (Contact& c : contacts_)
             {

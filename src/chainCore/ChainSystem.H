@@ -358,21 +358,20 @@ private:
     struct Periodic { Vec3 shift, n; double lo, hi; };
 
     //- A contact of the impulse solver and its rows
-    //  (208 bytes, the fields every pass reads in its first 64: a dense
+    //  (192 bytes, the fields every pass reads in its first 48: a dense
     //  bed's passes over a million contacts stream them from memory; the
     //  friction directions, the solver's W and the rows' offsets, which
-    //  made it 352 bytes, are derived or kept in the arena)
+    //  made it 352 bytes, are derived or kept in the arena; the feature
+    //  and the soft models' weight are in its key and in PointContact)
     struct Contact
     {
         int ca = 0, sa = 0, cb = -1, sb = 0;   // chain/segment; cb = -1: wall sb
         int nA = 0, nB = 0;     // speed lengths of the rows' chains (nB 0: a wall or ca itself)
-        int feature = 0;
         // the rows in the arena from here, column major: J_A (nr x nA), K_A
         // = M_A^-1 J_A^T (nA x nr), J_B and K_B (nB), W = J M^-1 J^T (nr x nr)
         size_t off = 0;
         uint64_t key = 0;
         double gap = 0;
-        double weight = 1;      // 1/n of a pair touching at n points (soft models)
         Vec3 pA = Vec3::Zero(), pB = Vec3::Zero(), n = Vec3::UnitY();
         Vec3 vWall = Vec3::Zero();      // wall velocity, local frame (n, t1, t2)
         Vec3 lambda = Vec3::Zero();     // accumulated impulse, local frame
