@@ -2077,8 +2077,30 @@ double ChainSystem::substep(double hMax)
         {
             // the last sub-step's end found these contacts, and built their
             // rows, at this very configuration and within gaps at least
-            // these: the same contacts, in the same order
+            // these: the same contacts, in the same order, less the wall
+            // contacts a search within these gaps would not find (those
+            // behind a face, found by their distance from it: those within
+            // larger gaps are more, not only farther; the rest, farther
+            // apart than these gaps, neither touch nor close in the step)
             contacts_.swap(touchScratch_);
+            size_t m = 0;
+            for (size_t k = 0; k < contacts_.size(); ++k)
+            {
+                const Contact& c = contacts_[k];
+                if (c.cb < 0)
+                {
+                    GeometricContact g;
+                    g.pA = c.pA; g.pB = c.pB; g.gap = c.gap;
+                    const double r = chains_[size_t(c.ca)].segment(c.sa).radius();
+                    if (!walls_[size_t(c.sb)].foundWithin(g, r, chainGrow_[size_t(c.ca)] + wallHalf, p_.dim))
+                    {
+                        continue;
+                    }
+                }
+                if (m != k) contacts_[m] = c;
+                ++m;
+            }
+            contacts_.resize(m);
         }
         else
         {

@@ -113,7 +113,7 @@ int Wall::contacts
         return n;
     }
 
-    if (dim == Dimension::two || v_.size() == 2)
+    if (segmentFace(dim))
     {
         n = segmentPairContacts(a0, a1, r, v_[0], v_.back(), 0, maxGap, dim, out);
         int m = 0;
@@ -201,6 +201,19 @@ int Wall::contacts
         return 1;
     }
     return 0;
+}
+
+bool Wall::foundWithin
+(
+    const GeometricContact& c, double r, double maxGap, Dimension dim
+) const
+{
+    if (kind_ == Kind::face && segmentFace(dim) && !twoSided_ && n_.dot(c.pA - c.pB) < 0)
+    {
+        // behind the face: found by segmentPairContacts' distance
+        return (c.pA - c.pB).norm() - r <= maxGap;
+    }
+    return c.gap <= maxGap;
 }
 
 } // namespace chainCore

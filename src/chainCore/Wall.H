@@ -76,11 +76,31 @@ public:
         Dimension dim, bool includeStart, GeometricContact out[2]
     ) const;
 
+    //- Whether contacts(..., maxGap) would report contact c of a capsule
+    //  of radius r that a search with a larger gap reported: its gap within
+    //  maxGap, except behind a one-sided segment face (2D), which is found
+    //  by its distance from the face (within maxGap) but given its depth
+    //  along the face's normal, so that the search with the larger gap
+    //  holds more of them (a capsule behind the line of a face, beyond its
+    //  end: the drum's polygon near its vertices). A contact list of a
+    //  wider search kept only where this holds is the narrower search's,
+    //  for planes and segment faces
+    bool foundWithin
+    (
+        const GeometricContact& c, double r, double maxGap, Dimension dim
+    ) const;
+
     int tag = -1;       // user's label (e.g. patch index)
 
 private:
 
     bool inside(const Vec3& x) const;   // projection inside the polygon
+
+    //- A face met as a line segment (2D, or two vertices)
+    bool segmentFace(Dimension dim) const
+    {
+        return dim == Dimension::two || v_.size() == 2;
+    }
 
     Kind kind_ = Kind::plane;
     std::vector<Vec3> v_;

@@ -174,3 +174,65 @@ TEST(Geometry, TwoSidedFlightIsHitFromBothSides)
         EXPECT_NEAR(c[0].gap, -0.08 - r, 1e-14);
     }
 }
+
+TEST(Geometry, WallContactsWithinAGapAreThoseOfALargerOneFoundWithinIt)
+{
+    // A search that reuses a wider search's contacts keeps those a search
+    // within its own gap would find (Wall::foundWithin). Capsules of radius
+    // 0.45 mm are thrown about the vertex of a drum-like corner (two
+    // one-sided faces turning by 6 degrees), a plane and a two-sided
+    // flight; the contacts within 0.2 mm must be those within 1 mm that
+    // foundWithin keeps, point for point. Behind the line of a one-sided
+    // face beyond its end, a capsule is found by its distance from the
+    // face but given its depth along the normal: keeping a wider search's
+    // contacts by their gap alone would keep such a contact the narrower
+    // search does not find, which the test counts
+    const double r = 4.5e-4, g1 = 2e-4, g2 = 1e-3;
+    const double c6 = std::cos(0.1047), s6 = std::sin(0.1047);
+    std::vector<Wall> walls;
+    walls.push_back(Wall::face({Vec3(-0.01, 0, 0), Vec3(0, 0, 0)}, Vec3::UnitY()));
+    walls.push_back(Wall::face({Vec3(0, 0, 0), Vec3(0.01*c6, 0.01*s6, 0)}, Vec3(-s6, c6, 0)));
+    walls.push_back(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
+    walls.push_back(Wall::face({Vec3(-0.01, 0, 0), Vec3(0, 0, 0)}, Vec3::UnitY()));
+    walls.back().setTwoSided(true);
+
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> U(-1, 1);
+    int cases = 0, byGapAlone = 0;
+    for (int trial = 0; trial < 20000; ++trial)
+    {
+        const Vec3 c(3e-3*U(rng), 2e-3*U(rng), 0);
+        const double a = 3.2*U(rng);
+        const Vec3 t(std::cos(a), std::sin(a), 0);
+        const Vec3 a0 = c - 1e-3*t, a1 = c + 1e-3*t;
+        for (const Wall& w : walls)
+        {
+            for (const bool start : {true, false})
+            {
+                GeometricContact n1[2], n2[2];
+                const int k1 = w.contacts(a0, a1, r, g1, Dimension::two, start, n1);
+                const int k2 = w.contacts(a0, a1, r, g2, Dimension::two, start, n2);
+                int kept = 0, gapAlone = 0;
+                for (int j = 0; j < k2; ++j)
+                {
+                    if (n2[j].gap <= g1) ++gapAlone;
+                    if (!w.foundWithin(n2[j], r, g1, Dimension::two)) continue;
+                    ASSERT_LT(kept, k1) << "trial " << trial << ": kept a contact the search within "
+                        << g1 << " m does not find (gap " << n2[j].gap << ")";
+                    EXPECT_EQ(n2[j].feature, n1[kept].feature);
+                    EXPECT_EQ(n2[j].pA, n1[kept].pA);
+                    EXPECT_EQ(n2[j].pB, n1[kept].pB);
+                    EXPECT_EQ(n2[j].normal, n1[kept].normal);
+                    EXPECT_EQ(n2[j].gap, n1[kept].gap);
+                    ++kept;
+                }
+                EXPECT_EQ(kept, k1) << "trial " << trial;
+                if (k1 > 0) ++cases;
+                if (gapAlone != k1) ++byGapAlone;
+            }
+        }
+    }
+    EXPECT_GT(cases, 1000);
+    // the cases a filter on the gap alone gets wrong are there
+    EXPECT_GT(byGapAlone, 10);
+}
