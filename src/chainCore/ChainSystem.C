@@ -2002,6 +2002,28 @@ void ChainSystem::sumSharedFlags(const std::function<bool(int)>& flag)
 }
 
 
+bool ChainSystem::wallFoundWithin(const Contact& c, const double maxGap) const
+{
+    // the wall's geometric contact: the point on the axis (the contact's is
+    // on the surface, and taken back from a periodic image), along the
+    // wall's own normal behind it (a gap below -r: Wall::contacts set that
+    // normal)
+    const Wall& W = walls_[size_t(c.sb)];
+    const double r = chains_[size_t(c.ca)].segment(c.sa).radius();
+    GeometricContact g;
+    g.pA = c.pA + r*(c.gap < -r ? W.normal() : c.n);
+    if (!periodic_.empty())
+    {
+        uint64_t a, b;
+        int feature, shift;
+        if (decodeContactKey(c.key, a, b, feature, shift)) g.pA += shiftOf(shift);
+    }
+    g.pB = c.pB;
+    g.gap = c.gap;
+    return W.foundWithin(g, r, maxGap, p_.dim);
+}
+
+
 double ChainSystem::pairGrowth(double h, double factor, double v) const
 {
     // half of detectionGap's bound for a pair: v h + (g h^2 + d_min/10)/2,
@@ -2087,16 +2109,7 @@ double ChainSystem::substep(double hMax)
             for (size_t k = 0; k < contacts_.size(); ++k)
             {
                 const Contact& c = contacts_[k];
-                if (c.cb < 0)
-                {
-                    GeometricContact g;
-                    g.pA = c.pA; g.pB = c.pB; g.gap = c.gap;
-                    const double r = chains_[size_t(c.ca)].segment(c.sa).radius();
-                    if (!walls_[size_t(c.sb)].foundWithin(g, r, chainGrow_[size_t(c.ca)] + wallHalf, p_.dim))
-                    {
-                        continue;
-                    }
-                }
+                if (c.cb < 0 && !wallFoundWithin(c, chainGrow_[size_t(c.ca)] + wallHalf)) continue;
                 if (m != k) contacts_[m] = c;
                 ++m;
             }
@@ -2359,7 +2372,12 @@ double ChainSystem::substep(double hMax)
         for (Contact& c : contacts_)
         {
             const bool impact = c.gap <= touch + std::max(0.0, -c.vn0)*0.01*h;
-            if (impact || resting(c.gap, c.vn0)) touching.push_back(c);
+            if (!(impact || resting(c.gap, c.vn0))) continue;
+            // (a wall contact the search within endGap finds: one behind a
+            // face is found by its distance from it, not its depth, and
+            // the search for the next sub-step reaches farther)
+            if (ahead && c.cb < 0 && !wallFoundWithin(c, gapEnd)) continue;
+            touching.push_back(c);
         }
         contacts_.swap(touching);
         // (the whole list, for the next sub-step, in touchScratch_ now)

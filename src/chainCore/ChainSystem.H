@@ -505,6 +505,9 @@ private:
     double pairGrowth(double h, double factor, double v) const;
     //- segGrow_ from a chain's half gap for each of its segments
     void growSegments(const std::vector<double>& perChain);
+    //- Whether a search within maxGap finds wall contact c (of a search
+    //  within a larger gap: Wall::foundWithin)
+    bool wallFoundWithin(const Contact& c, double maxGap) const;
     //- Whether this processor resolves a contact of chains a and b (b < 0:
     //  a wall), with an exchange
     bool resolvesHere(int a, int b) const

@@ -5,6 +5,7 @@
 // decomposition) must follow the islands' sweeps
 
 #include "TestHelpers.H"
+#include <random>
 
 using namespace testing_chain;
 
@@ -140,4 +141,94 @@ TEST(StepCache, ContactWorkIsEachContactsSweeps)
 
     sys.resetContactWork();
     for (const auto& c : sys.contactWork()) for (const double x : c) EXPECT_EQ(x, 0);
+}
+
+
+TEST(StepCache, ReusedContactsAreThoseASearchFinds)
+{
+    // A sub-step takes the contacts the last one found at its end, within
+    // wider gaps, instead of searching again at the same configuration; a
+    // system that searches anew every sub-step (chains() taken for a
+    // change) must move exactly alike. In a turning polygonal drum of
+    // one-sided faces, chains flung into the shell near its vertices lie
+    // behind the line of the next face, beyond its end, where
+    // Wall::contacts finds them by their distance from the face but gives
+    // them the depth along its normal, so that a wider search holds more
+    // of them: the reuse and the end of sub-step's impacts must leave
+    // those out (ChainSystem::wallFoundWithin). Without that, both drums
+    // here parted from their twins that search anew (by 288 and 17 in
+    // speed and place after 3000 steps)
+    for (const double omega : {10.0, 14.0})
+    {
+        SystemParameters p;
+        p.dim = Dimension::two;
+        p.contact.restitution = 0.4;
+        p.contact.friction = 0.5;
+        p.maxIterations = 20;
+        p.tolerance = 1e-5;
+        p.maxStep = 2e-4;
+        p.motionFraction = 1;
+        const int nf = 24, nChains = 28;
+        const double R = 0.02;
+        auto drum = [&]()
+        {
+            ChainSystem sys(p);
+            for (int k = 0; k < nf; ++k)
+            {
+                const double t0 = 2*M_PI*k/nf, t1 = 2*M_PI*(k + 1)/nf;
+                const Vec3 v0(R*std::cos(t0), R*std::sin(t0), 0);
+                const Vec3 v1(R*std::cos(t1), R*std::sin(t1), 0);
+                Wall w = Wall::face({v0, v1}, -0.5*(v0 + v1));
+                w.setMotion(Vec3::Zero(), Vec3(0, 0, omega), Vec3::Zero(), false);
+                sys.addWall(w);
+            }
+            const SegmentProperties s = rod(3e-3, 6e-4, 1200);
+            std::mt19937 rng(3);
+            std::uniform_real_distribution<double> U(-1, 1);
+            int placed = 0;
+            for (int tries = 0; placed < nChains && tries < 10000; ++tries)
+            {
+                const Vec3 c(0.013*U(rng), -0.009 + 0.008*U(rng), 0);
+                const double ang = M_PI*U(rng);
+                const Vec3 t(std::cos(ang), std::sin(ang), 0);
+                Chain ch = Chain::uniform(Dimension::two, 3, s);
+                ch.setStraight(c - 4.5e-3*t, t);
+                bool ok = ch.start().norm() < R - 1e-3 && ch.end().norm() < R - 1e-3;
+                for (const Chain& o : sys.chains())
+                {
+                    for (int i = 0; i < 3 && ok; ++i)
+                    {
+                        for (int j = 0; j < 3 && ok; ++j)
+                        {
+                            ok = closestPoints
+                            (
+                                ch.segmentStart(i), ch.segmentEnd(i), o.segmentStart(j), o.segmentEnd(j)
+                            ).distance > 7e-4;
+                        }
+                    }
+                }
+                if (!ok) continue;
+                sys.addChain(ch);
+                ++placed;
+            }
+            EXPECT_EQ(placed, nChains);
+            return sys;
+        };
+        ChainSystem a = drum();
+        ChainSystem b = drum();
+        for (int k = 0; k < 3000; ++k)
+        {
+            a.step(2e-4);
+            b.chains();     // (the last sub-step's scan taken as stale: a search anew)
+            b.step(2e-4);
+        }
+        double worst = 0;
+        for (size_t k = 0; k < a.chains().size(); ++k)
+        {
+            worst = std::max(worst, (a.chains()[k].massCentre() - b.chains()[k].massCentre()).norm());
+            worst = std::max(worst, (a.chains()[k].speeds() - b.chains()[k].speeds()).norm());
+        }
+        EXPECT_EQ(worst, 0) << "omega " << omega << " rad/s: the system that reuses its contacts moved otherwise";
+        EXPECT_GT(a.kineticEnergy(), 1e-9) << "the drum's chains are at rest";
+    }
 }
