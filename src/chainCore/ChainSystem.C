@@ -1276,7 +1276,9 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
     // record of each contact's chains and segments, not the contacts (a
     // pass each over a million contacts' records was a tenth of a dense
     // bed's step)
-    speedOffset_.assign(chains_.size(), size_t(-1));
+    // (speedOffset_ left all unset by the last solve, which resets only
+    // the chains it took: O(contacts) a solve, not O(chains))
+    if (speedOffset_.size() != chains_.size()) speedOffset_.assign(chains_.size(), size_t(-1));
     touched_.clear();
     touchedIndex_.resize(chains_.size());
     if (flat_.size() < dofsTotal_) flat_.resize(dofsTotal_);
@@ -1288,6 +1290,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
             const VecX& u = chains_[size_t(ch)].speeds();
             if (nFlat + size_t(u.size()) > flat_.size())
             {
+                for (const int t : touched_) speedOffset_[size_t(t)] = size_t(-1);
                 throw std::logic_error("ChainSystem::solve: the chains changed since they were indexed");
             }
             speedOffset_[size_t(ch)] = nFlat;
@@ -1632,6 +1635,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
     {
         VecX& u = chains_[ch].speedsRef();
         std::copy(flat_.data() + speedOffset_[ch], flat_.data() + speedOffset_[ch] + u.size(), u.data());
+        speedOffset_[ch] = size_t(-1);
     }
     for (size_t k = 0; k < nc; ++k)
     {
