@@ -2006,21 +2006,37 @@ void ChainSystem::sumSharedFlags(const std::function<bool(int)>& flag)
 }
 
 
-bool ChainSystem::wallFoundWithin(const Contact& c, const double maxGap) const
+bool ChainSystem::wallKept(const Contact& c, const double maxGap) const
 {
-    // the wall's geometric contact: the point on the axis (the contact's is
-    // on the surface, and taken back from a periodic image), along the
-    // wall's own normal behind it (a gap below -r: Wall::contacts set that
-    // normal)
-    const Wall& W = walls_[size_t(c.sb)];
+    // Only a contact behind the wall (a gap below -r: Wall::contacts gave
+    // it the depth along the face's normal) can be one a search within
+    // maxGap does not find although it touches: one in front farther than
+    // maxGap neither touches nor closes in the step, and stays, as a
+    // segment pair's does (not copying a list of a million contacts after
+    // the first one left out). The wall's geometric contact: the point on
+    // the axis (the contact's is on the surface, and taken back from a
+    // periodic image), along the wall's own normal
     const double r = chains_[size_t(c.ca)].segment(c.sa).radius();
+    if (!(c.gap < -r)) return true;
+    const Wall& W = walls_[size_t(c.sb)];
     GeometricContact g;
-    g.pA = c.pA + r*(c.gap < -r ? W.normal() : c.n);
+    g.pA = c.pA + r*W.normal();
     if (!periodic_.empty())
     {
-        uint64_t a, b;
-        int feature, shift;
-        if (decodeContactKey(c.key, a, b, feature, shift)) g.pA += shiftOf(shift);
+        // the image's shift code in the key (decodeContactKey's search,
+        // with the segment and wall known: O(1), where nSegments() is
+        // O(chains))
+        const uint64_t ab =
+            (uint64_t(chainFirst_[size_t(c.ca)] + c.sa) << 32) | uint64_t(owner_.size() + size_t(c.sb));
+        const int np = int(periodic_.size());
+        for (int code = -np; code <= np; ++code)
+        {
+            if (((c.key ^ contactKey(0, 0, 0, code)) >> 4) == ab)
+            {
+                if (code != 0) g.pA += shiftOf(code);
+                break;
+            }
+        }
     }
     g.pB = c.pB;
     g.gap = c.gap;
@@ -2103,17 +2119,17 @@ double ChainSystem::substep(double hMax)
         {
             // the last sub-step's end found these contacts, and built their
             // rows, at this very configuration and within gaps at least
-            // these: the same contacts, in the same order, less the wall
-            // contacts a search within these gaps would not find (those
-            // behind a face, found by their distance from it: those within
-            // larger gaps are more, not only farther; the rest, farther
-            // apart than these gaps, neither touch nor close in the step)
+            // these: the same contacts, in the same order (those farther
+            // apart than these gaps neither touch nor close in the step),
+            // less the wall contacts behind a face that a search within
+            // these gaps would not find (found by their distance from the
+            // face, not their depth: a wider search holds more of them)
             contacts_.swap(touchScratch_);
             size_t m = 0;
             for (size_t k = 0; k < contacts_.size(); ++k)
             {
                 const Contact& c = contacts_[k];
-                if (c.cb < 0 && !wallFoundWithin(c, chainGrow_[size_t(c.ca)] + wallHalf)) continue;
+                if (c.cb < 0 && !wallKept(c, chainGrow_[size_t(c.ca)] + wallHalf)) continue;
                 if (m != k) contacts_[m] = c;
                 ++m;
             }
@@ -2377,10 +2393,10 @@ double ChainSystem::substep(double hMax)
         {
             const bool impact = c.gap <= touch + std::max(0.0, -c.vn0)*0.01*h;
             if (!(impact || resting(c.gap, c.vn0))) continue;
-            // (a wall contact the search within endGap finds: one behind a
-            // face is found by its distance from it, not its depth, and
-            // the search for the next sub-step reaches farther)
-            if (ahead && c.cb < 0 && !wallFoundWithin(c, gapEnd)) continue;
+            // (a wall contact behind a face only if the search within endGap
+            // finds it: it is found by its distance from the face, not its
+            // depth, and the search for the next sub-step reached farther)
+            if (ahead && c.cb < 0 && !wallKept(c, gapEnd)) continue;
             touching.push_back(c);
         }
         contacts_.swap(touching);

@@ -505,9 +505,10 @@ private:
     double pairGrowth(double h, double factor, double v) const;
     //- segGrow_ from a chain's half gap for each of its segments
     void growSegments(const std::vector<double>& perChain);
-    //- Whether a search within maxGap finds wall contact c (of a search
-    //  within a larger gap: Wall::foundWithin)
-    bool wallFoundWithin(const Contact& c, double maxGap) const;
+    //- Whether wall contact c of a search within a larger gap stays in a
+    //  list for a search within maxGap: all but those behind a face that
+    //  such a search would not find (Wall::foundWithin)
+    bool wallKept(const Contact& c, double maxGap) const;
     //- Whether this processor resolves a contact of chains a and b (b < 0:
     //  a wall), with an exchange
     bool resolvesHere(int a, int b) const
