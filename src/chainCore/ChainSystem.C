@@ -243,7 +243,9 @@ bool ChainSystem::decodeContactKey
     uint64_t key, uint64_t& a, uint64_t& b, int& feature, int& shift
 ) const
 {
-    const uint64_t nSeg = uint64_t(nSegments());
+    // (the indexed count while the index holds: nSegments() sums over the
+    // chains, O(chains) a key)
+    const uint64_t nSeg = indexDirty_ ? uint64_t(nSegments()) : uint64_t(owner_.size());
     const int np = int(periodic_.size());
     for (int code = -np; code <= np; ++code)
     {
@@ -2023,9 +2025,9 @@ bool ChainSystem::wallKept(const Contact& c, const double maxGap) const
     g.pA = c.pA + r*W.normal();
     if (!periodic_.empty())
     {
-        // the image's shift code in the key (decodeContactKey's search,
-        // with the segment and wall known: O(1), where nSegments() is
-        // O(chains))
+        // the image's shift code in the key: the one that gives back
+        // exactly this segment and wall (decodeContactKey, which knows
+        // neither, takes the first code that gives a valid pair)
         const uint64_t ab =
             (uint64_t(chainFirst_[size_t(c.ca)] + c.sa) << 32) | uint64_t(owner_.size() + size_t(c.sb));
         const int np = int(periodic_.size());
@@ -2125,15 +2127,18 @@ double ChainSystem::substep(double hMax)
             // these gaps would not find (found by their distance from the
             // face, not their depth: a wider search holds more of them)
             contacts_.swap(touchScratch_);
-            size_t m = 0;
-            for (size_t k = 0; k < contacts_.size(); ++k)
-            {
-                const Contact& c = contacts_[k];
-                if (c.cb < 0 && !wallKept(c, chainGrow_[size_t(c.ca)] + wallHalf)) continue;
-                if (m != k) contacts_[m] = c;
-                ++m;
-            }
-            contacts_.resize(m);
+            contacts_.erase
+            (
+                std::remove_if
+                (
+                    contacts_.begin(), contacts_.end(),
+                    [&](const Contact& c)
+                    {
+                        return c.cb < 0 && !wallKept(c, chainGrow_[size_t(c.ca)] + wallHalf);
+                    }
+                ),
+                contacts_.end()
+            );
         }
         else
         {
