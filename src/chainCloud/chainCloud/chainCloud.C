@@ -117,6 +117,24 @@ void Foam::chainCloud::readParameters()
                 << exit(FatalIOError);
         }
         contactsOnce_ = (way == "once");
+
+        // lending chains to the less busy neighbour each step
+        const wordList bys({"none", "work", "coreTime"});
+        lendBy_ = d.getOrDefault<word>("lendChains", "none");
+        if (!bys.found(lendBy_))
+        {
+            FatalIOErrorInFunction(d)
+                << "Unknown lendChains '" << lendBy_ << "'" << nl
+                << "    Valid choices: " << bys << exit(FatalIOError);
+        }
+        lendGain_ = d.getCheckOrDefault<scalar>("lendGain", 0.5, scalarMinMax(SMALL, 1));
+        if (lendBy_ != "none" && contactsOnce_)
+        {
+            FatalIOErrorInFunction(d)
+                << "lendChains " << lendBy_ << " needs parallelContacts "
+                << "bothSides (once here): use lendChains none"
+                << exit(FatalIOError);
+        }
         if (Pstream::parRun())
         {
             Info<< "Contacts between processors' chains resolved "
@@ -707,7 +725,7 @@ void Foam::chainCloud::applyForces(scalar h)
 {
     // the owned chains; the ghosts take their owners' loads (chainHalo)
     std::vector<Chain>& chains = system_.chains();
-    for (label ci = 0; ci < nOwned_; ++ci)
+    for (label ci = 0; ci < nCoreOwned_; ++ci)
     {
         Chain& c = chains[ci];
         std::vector<Vec3>& F = c.externalForce();
@@ -1104,7 +1122,11 @@ Foam::chainCloud::chainCloud
     }
     readCoupling();
 
-    if (Pstream::parRun()) halo_.reset(new chainHalo(mesh_));
+    if (Pstream::parRun())
+    {
+        halo_.reset(new chainHalo(mesh_));
+        if (lendBy_ != "none") halo_->setLending(lendGain_);
+    }
     buildWalls();
     buildPeriodic();
     buildFlights();
@@ -1128,6 +1150,15 @@ Foam::chainCloud::chainCloud
         {
             forces_.append(chainForceModel::New(fm.subDict(key), *this, key));
         }
+    }
+    if (lendBy_ != "none" && forces_.size())
+    {
+        // (the gas's loads are sampled in the owner's cells: a chain lent
+        // and set aside has none there)
+        FatalIOErrorInFunction(dict_)
+            << "chainDynamics/lendChains " << lendBy_ << " needs a cloud "
+            << "without forceModels (" << forces_.size() << " here): use "
+            << "lendChains none" << exit(FatalIOError);
     }
     if (dict_.found("cloudFunctions"))
     {
@@ -1343,6 +1374,8 @@ void Foam::chainCloud::buildSystem
         ids.append(p->chainId());
     }
     nOwned_ = parcels.size();
+    nCoreOwned_ = nOwned_;
+    coreOf_ = identity(nOwned_);
     nGhosts_ = 0;
     if (halo_.valid())
     {
@@ -1369,6 +1402,26 @@ void Foam::chainCloud::buildSystem
         DynamicList<label> ghostIds;
         halo_->exchange(chains, ids, v, e + d, dt, nOwned_, ghosts, ghostIds);
         nGhosts_ = ghosts.size();
+        // the owned chains the core holds (all but those lent beyond
+        // reach of the chains advanced here)
+        const labelList& kept = halo_->keptOwned();
+        coreOf_.setSize(nOwned_);
+        forAll(halo_->asideOwned(), j) coreOf_[halo_->asideOwned()[j]] = -1 - j;
+        forAll(kept, i) coreOf_[kept[i]] = i;
+        if (kept.size() != nOwned_)
+        {
+            std::vector<Chain> core;
+            core.reserve(kept.size() + ghosts.size());
+            DynamicList<label> coreIds(kept.size() + ghostIds.size());
+            for (const label k : kept)
+            {
+                core.push_back(std::move(chains[k]));
+                coreIds.append(ids[k]);
+            }
+            chains.swap(core);
+            ids.transfer(coreIds);
+        }
+        nCoreOwned_ = kept.size();
         for (Chain& g : ghosts) chains.push_back(std::move(g));
         ids.append(ghostIds);
     }
@@ -1406,8 +1459,8 @@ void Foam::chainCloud::buildSystem
         for (label k = 0; k < n; ++k)
         {
             key[k] = long(systemIds_[k]);
-            owned[k] = (k < nOwned_);
-            shared[k] = (k >= nOwned_);
+            owned[k] = (k < nCoreOwned_);
+            shared[k] = (k >= nCoreOwned_);
         }
         for (const labelList& sent : halo_->sent())
         {
@@ -1492,7 +1545,6 @@ void Foam::chainCloud::evolve()
     }
     DynamicList<chainParcel*> parcels(size());
     for (chainParcel& p : *this) parcels.append(&p);
-    const labelList ids(parcelIds());
     buildSystem(parcels, dt);
     system_.resetContactWork();
     // external loads (the gas): sampled now, following the segments over
@@ -1514,6 +1566,7 @@ void Foam::chainCloud::evolve()
     nIterations_ = 0;
     contactSweeps_ = 0;
     coreTime_ = 0;
+    contactSteps_ = 0;
     if (halo_.valid()) halo_->resetExchangeTime();
     nContacts_ = 0;
     maxOverlap_ = 0;
@@ -1550,7 +1603,7 @@ void Foam::chainCloud::evolve()
              || !(scalar(system_.statistics().totalSteps - steps0) + left/h <= maxSubSteps_)
             )
             {
-                stepTooLarge(h, left, ids);
+                stepTooLarge(h, left, systemIds_);
             }
             if (forces_.size())
             {
@@ -1574,17 +1627,36 @@ void Foam::chainCloud::evolve()
             const StepStatistics& s = system_.statistics();
             nIterations_ += s.iterations;
             contactSweeps_ += scalar(s.contactSweeps);
+            contactSteps_ += scalar(s.nContacts);
             nContacts_ = max(nContacts_, label(s.nContacts));
             maxOverlap_ = max(maxOverlap_, s.maxOverlap);
         }
         system_.setTime(tEnd);
+        if (halo_.valid() && halo_->lending())
+        {
+            // the chains lent out as their borrowers left them; then the
+            // next step's lending from this step's work
+            system_.update();
+            halo_->refresh(system_);
+            // (work: in contact updates, a contact found and built costs
+            // about 36 a sub-step, a chain advanced 160: the drum's core
+            // times on 2 ranks fitted over 800 processor-steps, 21, 770
+            // and 3,400 ns, within 3.4 %)
+            const scalar chainSteps =
+                scalar(system_.chains().size())
+               *scalar(system_.statistics().totalSteps - steps0);
+            const scalar work = (lendBy_ == "coreTime")
+                ? coreTime_ : contactSweeps_ + 36*contactSteps_ + 160*chainSteps;
+            halo_->balance(work, scalar(system_.chains().size()));
+        }
     }
     nSubsteps_ = system_.statistics().totalSteps - steps0;
     maxJointError_ = system_.maxJointError();
 
     forAll(parcels, k)
     {
-        const Chain& c = system_.chains()[k];
+        const label i = coreOf_[k];
+        const Chain& c = (i >= 0) ? system_.chains()[i] : halo_->aside()[size_t(-1 - i)];
         parcels[k]->storeChain(c);
         parcels[k]->displacement() = toVector(c.massCentre()) - parcels[k]->position();
         if (twoD()) parcels[k]->displacement().z() = 0;
@@ -1649,8 +1721,8 @@ Foam::Map<Foam::List<Type>> Foam::chainCloud::bySegment
     const std::vector<std::vector<Value>>& perSegment
 ) const
 {
-    Map<List<Type>> t(2*nOwned_ + 1);
-    for (label k = 0; k < nOwned_ && k < label(perSegment.size()); ++k)
+    Map<List<Type>> t(2*nCoreOwned_ + 1);
+    for (label k = 0; k < nCoreOwned_ && k < label(perSegment.size()); ++k)
     {
         List<Type> c(label(perSegment[k].size()));
         forAll(c, i) c[i] = Type(perSegment[k][i]);
@@ -1678,7 +1750,11 @@ void Foam::chainCloud::info() const
 {
     const chainLedger::entry e = inDomain();
     scalar KE = 0;
-    for (label k = 0; k < nOwned_; ++k) KE += system_.chains()[k].kineticEnergy();
+    for (label k = 0; k < nCoreOwned_; ++k) KE += system_.chains()[k].kineticEnergy();
+    if (halo_.valid())
+    {
+        for (const Chain& c : halo_->aside()) KE += c.kineticEnergy();
+    }
     reduce(KE, sumOp<scalar>());
     Info<< "Cloud: " << name() << nl
         << "    Chains in system                = " << e.n << nl
@@ -1717,6 +1793,12 @@ void Foam::chainCloud::info() const
             w[Pstream::myProcNo()] = contactSweeps_;
             Pstream::gatherList(w);
             Info<< "    Contact sweeps of processors    = " << flatOutput(w) << nl;
+        }
+        if (halo_->lending())
+        {
+            Info<< "    Chains lent, borrowed per proc. = "
+                << returnReduce(halo_->nLentOut(), maxOp<label>()) << ", "
+                << returnReduce(halo_->nLentIn(), maxOp<label>()) << nl;
         }
         if (contactsOnce_)
         {

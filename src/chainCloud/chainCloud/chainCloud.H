@@ -159,7 +159,19 @@ private:
         //  model); bothSides: resolved by both (each side's ghosts' results
         //  discarded)
         bool contactsOnce_ = false;
+        //- lendChains: what the halo balances by lending chains (none,
+        //  work: the chain core's counted work, coreTime: its time), and
+        //  the gain
+        word lendBy_ = "none";
+        scalar lendGain_ = 0.5;
+        //- The chain core's contacts summed over the step's sub-steps
+        scalar contactSteps_ = 0;
         label nOwned_;
+        //- The chain core's index of each parcel's chain (in the order of
+        //  buildSystem's parcels; -1 - j: lent and set aside, the halo's
+        //  aside()[j]) and the owned chains in the core (before the ghosts)
+        labelList coreOf_;
+        label nCoreOwned_ = 0;
         label nGhosts_;
 
     chainLedger ledger_;

@@ -110,6 +110,80 @@ void Foam::chainHalo::build()
     send_.setSize(procs_.size());
     recvStart_.setSize(procs_.size(), 0);
     recvCount_.setSize(procs_.size(), 0);
+    lentOut_.setSize(procs_.size());
+    lentIn_.setSize(procs_.size());
+    stateOut_.setSize(procs_.size());
+    stateIn_.setSize(procs_.size());
+    if (lend_.size() != procs_.size()) lend_.setSize(procs_.size(), scalar(0));
+}
+
+
+Foam::scalar Foam::chainHalo::pointDistance
+(
+    const point& p,
+    const label q,
+    const scalar far
+) const
+{
+    scalar d = GREAT;
+    if (bounds_[q].empty()) return d;
+    boundBox bb(bounds_[q]);
+    bb.min() -= vector::uniform(far);
+    bb.max() += vector::uniform(far);
+    if (!bb.contains(p)) return d;
+    const List<faceTriangles>& ft = faceTris_[q];
+    const List<FixedList<point, 3>>& tris = tris_[q];
+    for (const faceTriangles& f : ft)
+    {
+        if (!(mag(p - f.centre) - f.radius < min(d, far))) continue;
+        for (label t = f.first; t < f.first + f.n; ++t)
+        {
+            const FixedList<point, 3>& v = tris[t];
+            d = min(d, triPointRef(v[0], v[1], v[2]).nearestPoint(p).distance());
+        }
+    }
+    return (d < far) ? d : GREAT;
+}
+
+
+void Foam::chainHalo::balance(const scalar work, const scalar nChains)
+{
+    if (!lending()) return;
+    const label me = Pstream::myProcNo();
+    List<FixedList<scalar, 2>> all(Pstream::nProcs());
+    all[me] = FixedList<scalar, 2>({work, nChains});
+    Pstream::gatherList(all);
+    Pstream::scatterList(all);
+    forAll(procs_, q)
+    {
+        lend_[q] = 0;
+        // (a processor meeting this one at a corner only: none)
+        if (faces_[q].empty()) continue;
+        const label p0 = min(me, procs_[q]), p1 = max(me, procs_[q]);
+        // the chains lent from p0 to p1 now, as both count them
+        const scalar now = scalar(lentOut_[q].size()) - scalar(lentIn_[q].size());
+        const scalar lent = (me == p0) ? now : -now;
+        const scalar w0 = all[p0][0], w1 = all[p1][0];
+        const scalar perChain = (w0 + w1)/max(all[p0][1] + all[p1][1], scalar(1));
+        if (!(perChain > 0)) { lend_[q] = lent; continue; }
+        lend_[q] = lent + lendGain_*0.5*(w0 - w1)/perChain;
+    }
+}
+
+
+Foam::label Foam::chainHalo::nLentOut() const
+{
+    label n = 0;
+    for (const labelList& l : lentOut_) n += l.size();
+    return n;
+}
+
+
+Foam::label Foam::chainHalo::nLentIn() const
+{
+    label n = 0;
+    for (const labelList& l : lentIn_) n += l.size();
+    return n;
 }
 
 
@@ -163,16 +237,90 @@ Foam::label Foam::chainHalo::exchange
     DynamicList<label>& ghostIds
 )
 {
-    // 1. the chains that could meet one of q's at the fastest speed of all
-    //    (reach base + (v_k + V) dt), and the fastest of them: any chain
-    //    of q that can meet one of ours is among q's such chains, so the
-    //    fastest of those bounds its speed
+    const label me = Pstream::myProcNo();
     scalar V = 0;
     forAll(speed, k) V = max(V, speed[k]);
     reduce(V, maxOp<scalar>());
+
+    // 0. the chains lent to each neighbour (balance()): those whose mass
+    //    centres lie nearest the boundary, up to four reaches deep, none
+    //    within reach of a third processor (it holds them as ghosts of
+    //    this one, refreshed from here) nor lent twice. D: the distance
+    //    of the first mass centre not lent (all nearer are lent)
+    scalarList dOut(procs_.size(), scalar(0)), dIn(procs_.size(), scalar(0));
+    List<char> isLent(label(owned.size()), char(0));
+    forAll(procs_, q)
+    {
+        lentOut_[q].clear();
+        const scalar s = (me < procs_[q]) ? lend_[q] : -lend_[q];
+        const label n = (lending() && s >= 0.5) ? label(std::lround(s)) : 0;
+        if (n == 0) continue;
+        const scalar far = 16*(base + 2*V*dt);
+        DynamicList<std::pair<scalar, label>> near;
+        for (size_t k = 0; k < owned.size(); ++k)
+        {
+            if (isLent[label(k)]) continue;
+            const Vec3 x = owned[k].massCentre();
+            const scalar d = pointDistance(point(x.x(), x.y(), x.z()), q, far);
+            if (!(d < far)) continue;
+            bool third = false;
+            forAll(procs_, r)
+            {
+                if (r == q || third) continue;
+                const scalar reach = 2*(base + (speed[k] + V)*dt);
+                third = distance(owned[k], r, reach, reach) < reach;
+            }
+            if (!third) near.append({d, label(k)});
+        }
+        std::sort(near.begin(), near.end());
+        const label m = min(n, near.size());
+        DynamicList<label> out(m);
+        for (label i = 0; i < m; ++i)
+        {
+            out.append(near[i].second);
+            isLent[near[i].second] = 1;
+        }
+        lentOut_[q].transfer(out);
+        dOut[q] = (m < near.size()) ? near[m].first : far;
+        // a lent chain whose mass centre lies more than its reach and an
+        // extent (reach + base) nearer the boundary than D cannot meet a
+        // chain advanced here: set aside
+        for (label i = 0; i < m; ++i)
+        {
+            const label k = near[i].second;
+            if (near[i].first < dOut[q] - (2*base + (speed[k] + V)*dt)) isLent[k] = 2;
+        }
+    }
+    // the chain core's index of each owned chain (-1 - j: aside_[j])
+    labelList coreOf(label(owned.size()));
+    {
+        DynamicList<label> kept(label(owned.size())), aside;
+        aside_.clear();
+        forAll(coreOf, k)
+        {
+            if (isLent[k] == 2)
+            {
+                coreOf[k] = -1 - aside.size();
+                aside.append(k);
+                aside_.push_back(owned[k]);
+            }
+            else
+            {
+                coreOf[k] = kept.size();
+                kept.append(k);
+            }
+        }
+        keptOwned_.transfer(kept);
+        asideOwned_.transfer(aside);
+    }
+
+    // 1. the chains that could meet one of q's at the fastest speed of all
+    //    (reach base + (v_k + V) dt, and D farther), and the fastest of
+    //    them: any chain of q that can meet one of ours is among q's such
+    //    chains, so the fastest of those bounds its speed
     // (each candidate's distance, found once: the nearest of its points
-    // within the larger reach, or the first within base + v_k dt, which
-    // passes both tests)
+    // within the larger reach, or, without lending, the first within
+    // base + v_k dt, which passes both tests)
     List<DynamicList<label>> candidates(procs_.size());
     List<DynamicList<scalar>> distances(procs_.size());
     scalarList vOut(procs_.size(), scalar(0)), vIn(procs_.size(), scalar(0));
@@ -180,50 +328,68 @@ Foam::label Foam::chainHalo::exchange
     {
         for (size_t k = 0; k < owned.size(); ++k)
         {
-            const scalar reach = base + (speed[k] + V)*dt;
-            const scalar d = distance(owned[k], q, reach, base + speed[k]*dt);
+            if (isLent[label(k)]) continue;
+            const scalar reach = base + (speed[k] + V)*dt + dOut[q];
+            const scalar enough = lending() ? scalar(-1) : base + speed[k]*dt;
+            const scalar d = distance(owned[k], q, reach, enough);
             if (!(d < reach)) continue;
             candidates[q].append(label(k));
             distances[q].append(d);
             vOut[q] = max(vOut[q], speed[k]);
         }
+        for (const label k : lentOut_[q]) vOut[q] = max(vOut[q], speed[k]);
     }
     {
         PstreamBuffers bufs(Pstream::commsTypes::nonBlocking);
         forAll(procs_, q)
         {
             UOPstream os(procs_[q], bufs);
-            os << vOut[q];
+            os << vOut[q] << dOut[q];
         }
         bufs.finishedSends();
         forAll(procs_, q)
         {
             UIPstream is(procs_[q], bufs);
-            is >> vIn[q];
+            is >> vIn[q] >> dIn[q];
         }
     }
 
-    // 2. of those, the chains within base + (v_k + v_q) dt, v_q the fastest
-    //    of q's candidates: sent whole
+    // 2. the chains lent, then those of the others within
+    //    base + (v_k + v_q) dt, v_q the fastest of q's candidates, of what
+    //    q advances (D_out farther, D_in nearer): sent whole
     PstreamBuffers bufs(Pstream::commsTypes::nonBlocking);
     label nSent = 0;
+    sentTo_.assign(owned.size(), {});
     forAll(procs_, q)
     {
         DynamicList<label> send;
         DynamicList<label> ids;
+        DynamicList<label> lent;
         std::vector<double> data;
+        stateOut_[q].clear();
+        DynamicList<label> stateOut;
+        for (const label k : lentOut_[q])
+        {
+            if (coreOf[k] >= 0) send.append(coreOf[k]);
+            ids.append(ownedIds[k]);
+            lent.append(1);
+            owned[k].pack(data);
+        }
         forAll(candidates[q], i)
         {
             const label k = candidates[q][i];
-            if (!(distances[q][i] < base + (speed[k] + vIn[q])*dt)) continue;
-            send.append(k);
+            const scalar reach = base + (speed[k] + vIn[q])*dt + dOut[q] - dIn[q];
+            if (!(distances[q][i] < reach)) continue;
+            send.append(coreOf[k]);
             ids.append(ownedIds[k]);
+            lent.append(0);
             owned[k].pack(data);
+            stateOut.append(coreOf[k]);
         }
         send_[q].transfer(send);
+        stateOut_[q].transfer(stateOut);
         nSent += send_[q].size();
         // where the copies' speed changes of these chains will come in
-        if (q == 0) sentTo_.assign(owned.size(), {});
         size_t off = 0;
         for (const label k : send_[q])
         {
@@ -231,7 +397,8 @@ Foam::label Foam::chainHalo::exchange
             off += size_t(owned[k].nDofs());
         }
         UOPstream os(procs_[q], bufs);
-        os << labelList(ids) << scalarList(UList<scalar>(data.data(), label(data.size())));
+        os << labelList(ids) << labelList(lent)
+           << scalarList(UList<scalar>(data.data(), label(data.size())));
     }
     bufs.finishedSends();
     {
@@ -240,22 +407,33 @@ Foam::label Foam::chainHalo::exchange
         singleRound_ = returnReduce(single, andOp<bool>());
     }
 
-    label next = firstGhost;
+    label next = firstGhost - asideOwned_.size();
     forAll(procs_, q)
     {
         UIPstream is(procs_[q], bufs);
-        labelList ids;
+        labelList ids, lent;
         scalarList data;
-        is >> ids >> data;
+        is >> ids >> lent >> data;
         recvStart_[q] = next;
         recvCount_[q] = ids.size();
         const double* p = data.cdata();
-        for (const label id : ids)
+        DynamicList<label> in, stateIn;
+        forAll(ids, i)
         {
             ghosts.push_back(Chain::unpack(p));
-            ghostIds.append(id);
+            ghostIds.append(ids[i]);
+            (lent[i] ? in : stateIn).append(next + i);
         }
         next += ids.size();
+        lentIn_[q].transfer(in);
+        // the state: of the ghosts from q, and of the chains lent to q
+        for (const label k : lentOut_[q]) stateIn.append(coreOf[k]);
+        stateIn_[q].transfer(stateIn);
+    }
+    // and to q the state of those it lent here
+    forAll(procs_, q)
+    {
+        for (const label k : lentIn_[q]) stateOut_[q].append(k);
     }
     return nSent;
 }
@@ -268,10 +446,13 @@ void Foam::chainHalo::refresh(ChainSystem& sys, const part what) const
     forAll(procs_, q)
     {
         std::vector<double> data;
-        for (const label k : send_[q])
+        if (what == part::state)
         {
-            if (what == part::state) chains[k].packState(data);
-            else chains[k].packLoads(data);
+            for (const label k : stateOut_[q]) chains[k].packState(data);
+        }
+        else
+        {
+            for (const label k : send_[q]) chains[k].packLoads(data);
         }
         UOPstream os(procs_[q], bufs);
         os << scalarList(UList<scalar>(data.data(), label(data.size())));
@@ -283,10 +464,17 @@ void Foam::chainHalo::refresh(ChainSystem& sys, const part what) const
         scalarList data;
         is >> data;
         const double* p = data.cdata();
-        for (label k = 0; k < recvCount_[q]; ++k)
+        if (what == part::state)
         {
-            if (what == part::state) chains[recvStart_[q] + k].unpackState(p);
-            else chains[recvStart_[q] + k].unpackLoads(p);
+            for (const label k : stateIn_[q])
+            {
+                Chain& c = (k >= 0) ? chains[k] : aside_[size_t(-1 - k)];
+                c.unpackState(p);
+            }
+        }
+        else
+        {
+            for (label k = 0; k < recvCount_[q]; ++k) chains[recvStart_[q] + k].unpackLoads(p);
         }
     }
 }

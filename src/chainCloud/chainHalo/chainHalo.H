@@ -92,6 +92,27 @@ class chainHalo
     //- Ghosts received from each neighbour: first system index and count
     labelList recvStart_, recvCount_;
 
+        //- Lending (balance()): per neighbour, the owned chains lent to it
+        //  (it advances them; they are ghosts here) and the system indices
+        //  of those it lent to this processor (advanced here, ghosts there)
+        List<labelList> lentOut_, lentIn_;
+        //- What refresh() of the state sends to and overwrites from each
+        //  neighbour: the chains advanced here that it holds, and those it
+        //  advances that this processor holds
+        List<labelList> stateOut_, stateIn_;
+        //- Signed number of chains lent across each pair of neighbours,
+        //  from the lower-numbered processor to the higher (the same value
+        //  on both: balance() computes it from the same gathered work)
+        scalarList lend_;
+        //- Gain of balance() (0: no lending)
+        scalar lendGain_ = 0;
+        //- The owned chains kept in the chain core (all but those lent
+        //  farther from the chains advanced here than they can reach), and
+        //  the others, set aside: copies kept up to date by refresh() (a
+        //  negative index -1 - j in stateIn_ names aside_[j])
+        labelList keptOwned_, asideOwned_;
+        mutable std::vector<chainCore::Chain> aside_;
+
         //- The speed exchange (sumChanges): per owned chain sent, where
         //  its copies' changes come in (neighbour, offset in recv_[q]);
         //  buffers kept with their capacity
@@ -112,6 +133,10 @@ class chainHalo
             const List<std::vector<double>>& out,
             List<std::vector<double>>& in
         ) const;
+
+    //- The distance of a point from the faces towards neighbour q, GREAT
+    //  if it is farther than far
+    scalar pointDistance(const point& p, label q, scalar far) const;
 
     //- The smallest distance of the chain's segment ends and centres from
     //  the faces towards neighbour q, GREAT if none is within far; the
@@ -134,11 +159,46 @@ public:
     //- Number of neighbour processors
     label nNeighbours() const { return procs_.size(); }
 
+    //- Lend chains to balance the work (chainDynamics lendChains): gain of
+    //  the balance, 0 for none
+    void setLending(scalar gain) { lendGain_ = gain; }
+    bool lending() const { return lendGain_ > 0; }
+
+    //- After a step: update the chains each processor lends its
+    //  neighbours for the next (exchange()) from each processor's work in
+    //  the step and its chains (owned, less those lent, plus those lent to
+    //  it): each pair moves gain x half the difference of their works,
+    //  counted in chains at the pair's mean work per chain. The same on
+    //  every processor (one gather of two numbers each)
+    void balance(scalar work, scalar nChains);
+
+    //- The owned chains (indices into exchange()'s owned) that the chain
+    //  core holds, in its order (the ghosts follow them), and those set
+    //  aside (lent beyond the reach of the chains advanced here) with
+    //  their states as their borrowers last sent them (refresh())
+    const labelList& keptOwned() const { return keptOwned_; }
+    const labelList& asideOwned() const { return asideOwned_; }
+    const std::vector<chainCore::Chain>& aside() const { return aside_; }
+
+    //- Chains lent to neighbours and lent by them in the last exchange
+    label nLentOut() const;
+    label nLentIn() const;
+
     //- Send the owned chains near each neighbour (speeds of their fastest
     //  points, base reach and step as in the description); receive theirs.
     //  Ghosts are appended to ghosts (and their ids to ghostIds) in the
     //  order in which refresh() will update them, from system index
     //  firstGhost on. Returns the number of chains sent.
+    //  With lending, the chains to lend to q are those of this processor
+    //  whose mass centres are nearest the boundary with q (none within
+    //  reach of a third processor's); with D the distance from the
+    //  boundary of the first mass centre not lent, all within D are lent,
+    //  and q advances them, so the boundary between what the two advance
+    //  has moved D into this side: the chains sent are those within
+    //  reach + D of it, and q sends those within reach - D. A chain lent
+    //  beyond reach of the chains advanced here is left out of the chain
+    //  core (keptOwned(), asideOwned()), and firstGhost counts the owned
+    //  chains before that.
     label exchange
     (
         const std::vector<chainCore::Chain>& owned,
@@ -182,7 +242,10 @@ public:
     enum class part { state, loads };
 
     //- Send the state (or only the external loads) of the same chains and
-    //  overwrite the ghosts' with their owners'
+    //  overwrite the ghosts' with their owners'. The state goes from the
+    //  processor that advances a chain (a lent chain's borrower) to those
+    //  that hold it as a ghost; the loads (the gas's, sampled in the
+    //  parcel's cells) from the owner to every other holder
     void refresh(chainCore::ChainSystem& sys, part what = part::state) const;
 };
 
