@@ -3,6 +3,7 @@
 \*---------------------------------------------------------------------------*/
 
 #include "chainCloud.H"
+#include "localIOdictionary.H"
 #include <tuple>
 #ifdef __GLIBC__
 #include <malloc.h>
@@ -542,6 +543,17 @@ void Foam::chainCloud::buildFlights()
 
 void Foam::chainCloud::updateWalls(scalar t)
 {
+    // the time on a grid of a millionth of the time step: a run restarted
+    // from a written time reads its time from the directory's name (0.75)
+    // where the run it continues summed its steps (0.75000000000000056),
+    // and flights placed at angles differing in their last bits made the
+    // dense bed's solver part after one step (its stopping test is not
+    // continuous); the grid puts both at the same angle (at most
+    // omega x 1e-6 dt/2 off the exact one)
+    {
+        const scalar q = 1e-6*mesh_.time().deltaTValue();
+        if (q > 0) t = std::round(t/q)*q;
+    }
     const bool meshMoves = mesh_.moving() && mesh_.time().timeIndex() > 0;
     // moving patches: velocity fields at this step
     for (const label patchi : wallPatches_)
@@ -951,6 +963,12 @@ void Foam::chainCloud::writeContactMemory() const
     labelList nSeg(system_.chains().size());
     forAll(nSeg, k) nSeg[k] = system_.chains()[k].nSegments();
     d.add("nSegments", nSeg);
+    if (halo_.valid() && halo_->lending())
+    {
+        // the chains to lend in the next step (a restart lends the same)
+        d.add("lendNeighbours", halo_->neighbours());
+        d.add("lend", halo_->lend());
+    }
     const std::pair<const char*, const std::vector<std::pair<uint64_t, Vec3>>*> parts[3] =
     {
         {"speculative", &m.speculative}, {"impact", &m.impact},
@@ -967,7 +985,7 @@ void Foam::chainCloud::writeContactMemory() const
         s.add("value", v);
         d.add(part.first, s);
     }
-    IOdictionary io(memoryIO(IOobject::NO_READ), d);
+    localIOdictionary io(memoryIO(IOobject::NO_READ), d);
     io.regIOobject::writeObject
     (
         IOstream::ASCII,
@@ -980,15 +998,21 @@ void Foam::chainCloud::writeContactMemory() const
 
 void Foam::chainCloud::readContactMemory()
 {
+    // (each processor's own: a localIOdictionary, where an IOdictionary
+    // is global, read by the master and sent to all)
     IOobject io(memoryIO(IOobject::MUST_READ));
-    if (!io.typeHeaderOk<IOdictionary>(true)) return;
-    IOdictionary d(io);
+    if (!io.typeHeaderOk<localIOdictionary>(true)) return;
+    localIOdictionary d(io);
     const labelList ids(d.get<labelList>("chainIds"));
     // written for the chain core's chains of that time (parallel: with the
     // ghosts); the chains found here take their memory along (the first
     // step maps it to the chains then, see buildSystem)
     labelList nSeg(ids.size(), -1);
     if (d.found("nSegments")) nSeg = d.get<labelList>("nSegments");
+    if (halo_.valid() && halo_->lending() && d.found("lend"))
+    {
+        halo_->setLend(d.get<labelList>("lendNeighbours"), d.get<scalarList>("lend"));
+    }
     Map<const chainParcel*> here(2*size());
     for (const chainParcel& p : *this) here.insert(p.chainId(), &p);
     ChainSystem::ContactMemory m;

@@ -171,6 +171,16 @@ void Foam::chainHalo::balance(const scalar work, const scalar nChains)
 }
 
 
+void Foam::chainHalo::setLend(const labelList& procs, const scalarList& lend)
+{
+    forAll(procs, i)
+    {
+        const label q = procs_.find(procs[i]);
+        if (q >= 0 && i < lend.size()) lend_[q] = lend[i];
+    }
+}
+
+
 Foam::label Foam::chainHalo::nLentOut() const
 {
     label n = 0;

@@ -180,6 +180,14 @@ public:
     const labelList& asideOwned() const { return asideOwned_; }
     const std::vector<chainCore::Chain>& aside() const { return aside_; }
 
+    //- The neighbours and the signed numbers of chains to lend across each
+    //  pair in the next exchange (written with the contact memory, so a
+    //  restart lends as the run it continues); setLend takes them back,
+    //  for the neighbours found here
+    const labelList& neighbours() const { return procs_; }
+    const scalarList& lend() const { return lend_; }
+    void setLend(const labelList& procs, const scalarList& lend);
+
     //- Chains lent to neighbours and lent by them in the last exchange
     label nLentOut() const;
     label nLentIn() const;
