@@ -36,6 +36,16 @@ Description
     loads, bit for bit. Between refreshes each processor advances
     its ghosts with its own contacts; their results are discarded.
 
+    Lending (balance(), chainDynamics lendChains): the processors compare
+    their chain cores' work after each step, and the busier of two
+    neighbours lends the other its chains whose mass centres lie nearest
+    their boundary for the next step. The borrower advances them (ghosts
+    there, with the ghosts' reach shifted by the depth lent); the lender
+    keeps those it can still meet as ghosts refreshed from the borrower,
+    sets the others aside, and takes every lent chain's state back at the
+    end of the step: the boundary between the chains each advances moves,
+    the parcels (cells, ledger, output) stay.
+
     What this gives: chains apart from the processor boundary, and pairs
     that meet across it with no third body in contact, move exactly as in
     a serial run; in a dense bed each side resolves a contact network that
