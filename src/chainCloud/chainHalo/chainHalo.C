@@ -118,6 +118,39 @@ void Foam::chainHalo::build()
 }
 
 
+Foam::boundBox Foam::chainHalo::reachBox(const label q, const scalar far) const
+{
+    boundBox bb(bounds_[q]);
+    bb.min() -= vector::uniform(far);
+    bb.max() += vector::uniform(far);
+    return bb;
+}
+
+
+bool Foam::chainHalo::nearestFace
+(
+    const point& p,
+    const label q,
+    scalar& d,
+    const scalar enough
+) const
+{
+    const List<FixedList<point, 3>>& tris = tris_[q];
+    for (const faceTriangles& f : faceTris_[q])
+    {
+        // no point of the face is nearer than its sphere
+        if (!(mag(p - f.centre) - f.radius < d)) continue;
+        for (label t = f.first; t < f.first + f.n; ++t)
+        {
+            const FixedList<point, 3>& v = tris[t];
+            d = min(d, triPointRef(v[0], v[1], v[2]).nearestPoint(p).distance());
+        }
+        if (d < enough) return true;
+    }
+    return false;
+}
+
+
 Foam::scalar Foam::chainHalo::pointDistance
 (
     const point& p,
@@ -125,23 +158,9 @@ Foam::scalar Foam::chainHalo::pointDistance
     const scalar far
 ) const
 {
-    scalar d = GREAT;
-    if (bounds_[q].empty()) return d;
-    boundBox bb(bounds_[q]);
-    bb.min() -= vector::uniform(far);
-    bb.max() += vector::uniform(far);
-    if (!bb.contains(p)) return d;
-    const List<faceTriangles>& ft = faceTris_[q];
-    const List<FixedList<point, 3>>& tris = tris_[q];
-    for (const faceTriangles& f : ft)
-    {
-        if (!(mag(p - f.centre) - f.radius < min(d, far))) continue;
-        for (label t = f.first; t < f.first + f.n; ++t)
-        {
-            const FixedList<point, 3>& v = tris[t];
-            d = min(d, triPointRef(v[0], v[1], v[2]).nearestPoint(p).distance());
-        }
-    }
+    if (bounds_[q].empty() || !reachBox(q, far).contains(p)) return GREAT;
+    scalar d = far;
+    nearestFace(p, q, d, -1);
     return (d < far) ? d : GREAT;
 }
 
@@ -207,28 +226,13 @@ Foam::scalar Foam::chainHalo::distance
 {
     scalar d = GREAT;
     if (bounds_[q].empty()) return d;
-    boundBox bb(bounds_[q]);
-    bb.min() -= vector::uniform(far);
-    bb.max() += vector::uniform(far);
-    const List<faceTriangles>& ft = faceTris_[q];
-    const List<FixedList<point, 3>>& tris = tris_[q];
+    const boundBox bb(reachBox(q, far));
     for (int i = 0; i < c.nSegments(); ++i)
     {
         for (const Vec3& x : {c.segmentStart(i), c.centre(i), c.segmentEnd(i)})
         {
             const point p(x.x(), x.y(), x.z());
-            if (!bb.contains(p)) continue;
-            for (const faceTriangles& f : ft)
-            {
-                // no point of the face is nearer than its sphere
-                if (!(mag(p - f.centre) - f.radius < d)) continue;
-                for (label t = f.first; t < f.first + f.n; ++t)
-                {
-                    const FixedList<point, 3>& v = tris[t];
-                    d = min(d, triPointRef(v[0], v[1], v[2]).nearestPoint(p).distance());
-                }
-                if (d < enough) return d;
-            }
+            if (bb.contains(p) && nearestFace(p, q, d, enough)) return d;
         }
     }
     return d;
@@ -253,7 +257,7 @@ Foam::label Foam::chainHalo::exchange
     reduce(V, maxOp<scalar>());
 
     // 0. the chains lent to each neighbour (balance()): those whose mass
-    //    centres lie nearest the boundary, up to four reaches deep, none
+    //    centres lie nearest the boundary, up to 16 reaches deep, none
     //    within reach of a third processor (it holds them as ghosts of
     //    this one, refreshed from here) nor lent twice. D: the distance
     //    of the first mass centre not lent (all nearer are lent)
@@ -266,40 +270,37 @@ Foam::label Foam::chainHalo::exchange
         const label n = (lending() && s >= 0.5) ? label(std::lround(s)) : 0;
         if (n == 0) continue;
         const scalar far = 16*(base + 2*V*dt);
+        auto third = [&](const label k)
+        {
+            const scalar reach = 2*(base + (speed[k] + V)*dt);
+            forAll(procs_, r)
+            {
+                if (r != q && distance(owned[k], r, reach, reach) < reach) return true;
+            }
+            return false;
+        };
         DynamicList<std::pair<scalar, label>> near;
         for (size_t k = 0; k < owned.size(); ++k)
         {
             if (isLent[label(k)]) continue;
             const Vec3 x = owned[k].massCentre();
             const scalar d = pointDistance(point(x.x(), x.y(), x.z()), q, far);
-            if (!(d < far)) continue;
-            bool third = false;
-            forAll(procs_, r)
-            {
-                if (r == q || third) continue;
-                const scalar reach = 2*(base + (speed[k] + V)*dt);
-                third = distance(owned[k], r, reach, reach) < reach;
-            }
-            if (!third) near.append({d, label(k)});
+            if (d < far && !third(label(k))) near.append({d, label(k)});
         }
         std::sort(near.begin(), near.end());
         const label m = min(n, near.size());
+        dOut[q] = (m < near.size()) ? near[m].first : far;
         DynamicList<label> out(m);
         for (label i = 0; i < m; ++i)
         {
-            out.append(near[i].second);
-            isLent[near[i].second] = 1;
+            const label k = near[i].second;
+            out.append(k);
+            // a lent chain whose mass centre lies more than its reach and
+            // an extent (reach + base) nearer the boundary than D cannot
+            // meet a chain advanced here: set aside
+            isLent[k] = (near[i].first < dOut[q] - (2*base + (speed[k] + V)*dt)) ? 2 : 1;
         }
         lentOut_[q].transfer(out);
-        dOut[q] = (m < near.size()) ? near[m].first : far;
-        // a lent chain whose mass centre lies more than its reach and an
-        // extent (reach + base) nearer the boundary than D cannot meet a
-        // chain advanced here: set aside
-        for (label i = 0; i < m; ++i)
-        {
-            const label k = near[i].second;
-            if (near[i].first < dOut[q] - (2*base + (speed[k] + V)*dt)) isLent[k] = 2;
-        }
     }
     // the chain core's index of each owned chain (-1 - j: aside_[j])
     labelList coreOf(label(owned.size()));
@@ -376,7 +377,6 @@ Foam::label Foam::chainHalo::exchange
         DynamicList<label> ids;
         DynamicList<label> lent;
         std::vector<double> data;
-        stateOut_[q].clear();
         DynamicList<label> stateOut;
         for (const label k : lentOut_[q])
         {

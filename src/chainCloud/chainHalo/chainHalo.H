@@ -144,6 +144,14 @@ class chainHalo
             List<std::vector<double>>& in
         ) const;
 
+    //- The bounds of the faces towards neighbour q, far wider
+    boundBox reachBox(label q, scalar far) const;
+
+    //- Lower d to the distance of p from the faces towards neighbour q
+    //  where nearer (faces whose spheres are not nearer skipped); true as
+    //  soon as d < enough
+    bool nearestFace(const point& p, label q, scalar& d, scalar enough) const;
+
     //- The distance of a point from the faces towards neighbour q, GREAT
     //  if it is farther than far
     scalar pointDistance(const point& p, label q, scalar far) const;
