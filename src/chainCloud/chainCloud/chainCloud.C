@@ -1398,6 +1398,7 @@ void Foam::chainCloud::buildSystem
         ids.append(p->chainId());
     }
     nOwned_ = parcels.size();
+    ownedIds_ = ids;
     nCoreOwned_ = nOwned_;
     coreOf_ = identity(nOwned_);
     nGhosts_ = 0;
@@ -1569,7 +1570,10 @@ void Foam::chainCloud::evolve()
     }
     DynamicList<chainParcel*> parcels(size());
     for (chainParcel& p : *this) parcels.append(&p);
+    const scalar tb0 = clock.elapsedTime();
     buildSystem(parcels, dt);
+    buildTime_ = clock.elapsedTime() - tb0;
+    syncTime_ = 0;
     system_.resetContactWork();
     // external loads (the gas): sampled now, following the segments over
     // the sub-steps, each sub-step at most half the loads' relaxation time
@@ -1607,6 +1611,7 @@ void Foam::chainCloud::evolve()
         scalar left = dt;
         while (left > 1e-12*dt)
         {
+            const scalar ts0 = clock.elapsedTime();
             if (halo_.valid())
             {
                 // the ghosts as their owners are now (not as this processor
@@ -1645,6 +1650,7 @@ void Foam::chainCloud::evolve()
                 system_.setDetectionSpeed(returnReduce(v, maxOp<scalar>()));
             }
             const scalar tc0 = clock.elapsedTime();
+            syncTime_ += tc0 - ts0;
             system_.step(h);
             left -= h;
             coreTime_ += clock.elapsedTime() - tc0;
@@ -1745,12 +1751,33 @@ Foam::Map<Foam::List<Type>> Foam::chainCloud::bySegment
     const std::vector<std::vector<Value>>& perSegment
 ) const
 {
-    Map<List<Type>> t(2*nCoreOwned_ + 1);
+    Map<List<Type>> t(2*nOwned_ + 1);
     for (label k = 0; k < nCoreOwned_ && k < label(perSegment.size()); ++k)
     {
         List<Type> c(label(perSegment[k].size()));
         forAll(c, i) c[i] = Type(perSegment[k][i]);
         t.insert(systemIds_[k], c);
+    }
+    if (halo_.valid() && halo_->lending())
+    {
+        // the chains lent out: their borrowers' numbers (those of a lent
+        // chain kept here are a ghost's, of the contacts seen from here)
+        std::vector<std::vector<double>> values(perSegment.size());
+        for (size_t k = 0; k < perSegment.size(); ++k)
+        {
+            values[k].assign(perSegment[k].begin(), perSegment[k].end());
+        }
+        const List<List<scalarList>> back(halo_->returnLent(values));
+        forAll(back, q)
+        {
+            forAll(back[q], j)
+            {
+                const scalarList& v = back[q][j];
+                List<Type> c(v.size());
+                forAll(c, i) c[i] = Type(v[i]);
+                t.set(ownedIds_[halo_->lentOut()[q][j]], c);
+            }
+        }
     }
     return t;
 }
@@ -1809,7 +1836,10 @@ void Foam::chainCloud::info() const
             << cpuTime_ << " s" << nl
             << "    Contact sweeps per processor    = "
             << returnReduce(contactSweeps_, minOp<scalar>()) << " - "
-            << returnReduce(contactSweeps_, maxOp<scalar>()) << nl;
+            << returnReduce(contactSweeps_, maxOp<scalar>()) << nl
+            << "    Build, between sub-steps [s]    = "
+            << returnReduce(buildTime_, maxOp<scalar>()) << ", "
+            << returnReduce(syncTime_, maxOp<scalar>()) << nl;
         if (Pstream::nProcs() <= 8)
         {
             // which processor carries the load (a few processors: each)

@@ -173,6 +173,8 @@ private:
         labelList coreOf_;
         label nCoreOwned_ = 0;
         label nGhosts_;
+        //- The owned chains' ids in the order of buildSystem's parcels
+        labelList ownedIds_;
 
     chainLedger ledger_;
 
@@ -190,6 +192,10 @@ private:
     //- Segment length at most this many cell sizes (coupling)
     scalar maxSegmentCells_;
     scalar maxOverlap_, maxJointError_, cpuTime_, coreTime_;
+    //- Wall time of the step in buildSystem (the halo's exchange in
+    //  parallel) and between the chain core's sub-steps (the halo's
+    //  refreshes, the sub-step's choice and the processors' agreement)
+    scalar buildTime_ = 0, syncTime_ = 0;
     //- Contact updates of the impulse solver (contacts times sweeps)
     scalar contactSweeps_;
 
@@ -273,12 +279,15 @@ public:
         const chainCore::ChainSystem& system() const { return system_; }
 
         //- Contacts of the last chain-core step per segment of each owned
-        //  chain, by chain id (chainCore::ChainSystem::contactCounts)
+        //  chain, by chain id (chainCore::ChainSystem::contactCounts); a
+        //  chain lent out (lendChains) has those of its borrower, which
+        //  advanced it. Collective in a parallel run with lending
         Map<labelList> segmentContacts() const;
 
         //- The impulse solver's work of the last evolve per segment of
         //  each owned chain (contacts times the sweeps of their islands),
-        //  by chain id (chainCore::ChainSystem::contactWork)
+        //  by chain id (chainCore::ChainSystem::contactWork); as
+        //  segmentContacts for the chains lent out
         Map<scalarList> segmentWork() const;
         chainLedger& ledger() { return ledger_; }
         const chainLedger& ledger() const { return ledger_; }

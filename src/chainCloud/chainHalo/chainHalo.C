@@ -449,6 +449,54 @@ Foam::label Foam::chainHalo::exchange
 }
 
 
+Foam::List<Foam::List<Foam::scalarList>> Foam::chainHalo::returnLent
+(
+    const std::vector<std::vector<double>>& values
+) const
+{
+    // the borrower sends, for each chain lent to it (in the order the
+    // lender sent them), its number of segments and the values; lentIn_[q]
+    // and the lender's lentOut_[q] list the same chains in the same order
+    PstreamBuffers bufs(Pstream::commsTypes::nonBlocking);
+    forAll(procs_, q)
+    {
+        DynamicList<scalar> data;
+        for (const label k : lentIn_[q])
+        {
+            const std::vector<double>& v = values[size_t(k)];
+            data.append(scalar(v.size()));
+            for (const double x : v) data.append(x);
+        }
+        UOPstream os(procs_[q], bufs);
+        os << data;
+    }
+    bufs.finishedSends();
+    List<List<scalarList>> back(procs_.size());
+    forAll(procs_, q)
+    {
+        UIPstream is(procs_[q], bufs);
+        scalarList data;
+        is >> data;
+        back[q].setSize(lentOut_[q].size());
+        label i = 0;
+        forAll(back[q], j)
+        {
+            if (i >= data.size())
+            {
+                FatalErrorInFunction
+                    << "Processor " << procs_[q] << " returned the values of "
+                    << j << " of the " << lentOut_[q].size()
+                    << " chains lent to it" << abort(FatalError);
+            }
+            const label n = label(data[i++]);
+            back[q][j] = SubList<scalar>(data, n, i);
+            i += n;
+        }
+    }
+    return back;
+}
+
+
 void Foam::chainHalo::refresh(ChainSystem& sys, const part what) const
 {
     std::vector<Chain>& chains = sys.chains();

@@ -210,6 +210,20 @@ public:
     label nLentOut() const;
     label nLentIn() const;
 
+    //- The owned chains lent to each neighbour in the last exchange
+    //  (indices into exchange()'s owned)
+    const List<labelList>& lentOut() const { return lentOut_; }
+
+    //- Per-segment numbers of the chains lent out, from the borrowers that
+    //  advanced them (what only they know: a lent chain's contacts and
+    //  the solver's work on it). values[k]: the chain core's chain k on
+    //  this processor, per segment. Returns, per neighbour q, the values
+    //  of lentOut()[q]'s chains in its order. Collective
+    List<List<scalarList>> returnLent
+    (
+        const std::vector<std::vector<double>>& values
+    ) const;
+
     //- Send the owned chains near each neighbour (speeds of their fastest
     //  points, base reach and step as in the description); receive theirs.
     //  Ghosts are appended to ghosts (and their ids to ghostIds) in the
