@@ -1520,6 +1520,18 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
     }
 
     int itMax = 0;
+    auto solveIsland = [&](size_t b0, size_t ni)
+    {
+        int it = 0;
+        withDofs(dofs, [&](auto nDofs) { it = sweeps(b0, ni, nDofs); });
+        itMax = std::max(itMax, it);
+        account(b0, ni, it);
+    };
+    // with an exchange, the islands of this processor's chains alone are
+    // solved while the messages of the shared ones travel (they share no
+    // chain with them: the same results in any order)
+    std::vector<std::pair<size_t, size_t>>& local = localIslands_;
+    local.clear();
     for (size_t b0 = 0; b0 < nc;)
     {
         size_t b1 = b0 + 1;
@@ -1528,15 +1540,38 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         if (exchange_ && islandShared_[size_t(islandKey_[order_[b0]])])
         {
             pending.push_back({b0, ni, 0, 0.0, false});
-            b0 = b1;
-            continue;
         }
-        int it = 0;
-        withDofs(dofs, [&](auto nDofs) { it = sweeps(b0, ni, nDofs); });
-        itMax = std::max(itMax, it);
-        account(b0, ni, it);
+        else if (exchange_)
+        {
+            local.push_back({b0, ni});
+        }
+        else
+        {
+            solveIsland(b0, ni);
+        }
         b0 = b1;
     }
+    // one sweep of the next local island (false: none left); an island's
+    // sweeps one at a time, as sweeps() takes them, so that the messages
+    // are not kept waiting by a large island
+    size_t nextLocal = 0;
+    int localIt = 0;
+    auto localSweep = [&]()
+    {
+        if (nextLocal >= local.size()) return false;
+        const size_t b0 = local[nextLocal].first, ni = local[nextLocal].second;
+        double dv = 0;
+        withDofs(dofs, [&](auto nDofs) { dv = sweepOnce(b0, ni, localIt, nDofs); });
+        ++localIt;
+        if (dv < tol || localIt >= maxIt)
+        {
+            itMax = std::max(itMax, localIt);
+            account(b0, ni, localIt);
+            ++nextLocal;
+            localIt = 0;
+        }
+        return true;
+    };
 
     if (exchange_)
     {
@@ -1559,7 +1594,9 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
             return speedOffset_[size_t(k)] != size_t(-1)
                 ? flat_.data() + speedOffset_[size_t(k)] : chains_[size_t(k)].speedsRef().data();
         };
-        auto share = [&]()
+        // the changes sent with x; the local islands solved until the
+        // messages are in; the largest x of all processors
+        auto share = [&](double x)
         {
             for (const int k : sharedList_)
             {
@@ -1570,11 +1607,13 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
                     delta_[o + j] = u[j] - sharedBase_[o + j];
                 }
             }
-            exchangeDeltas();
+            beginDeltas(x);
+            while (!exchange_->ready() && localSweep()) {}
+            return endDeltas();
         };
         // the impulses applied before the sweeps (warm starts, restitution)
         // are whole ones: summed
-        share();
+        share(0);
         for (const int k : sharedList_)
         {
             double* u = speedsOf(k);
@@ -1585,7 +1624,13 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
                 sharedBase_[o + j] = u[j];
             }
         }
+        // each round's messages carry whether the processor's islands were
+        // still going after the last: when none was, this round swept
+        // nothing anywhere and all stop (one round of messages a sweep,
+        // not a round and an all-reduce; the same sweeps, at most maxIt
+        // rounds)
         int g = 0;
+        bool active = true;
         for (; g < maxIt; ++g)
         {
             for (Pending& I : pending)
@@ -1594,7 +1639,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
                 withDofs(dofs, [&](auto nDofs) { I.last = sweepOnce(I.b0, I.ni, I.it, nDofs); });
                 ++I.it;
             }
-            share();
+            if (!(share(active ? 1.0 : 0.0) > 0)) break;
             for (Pending& I : pending) I.done = I.last < tol || I.it >= maxIt;
             for (const int k : sharedList_)
             {
@@ -1624,12 +1669,12 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
                     if (i >= 0 && pending[size_t(i)].it < maxIt) pending[size_t(i)].done = false;
                 }
             }
-            bool active = false;
+            active = false;
             for (const Pending& I : pending) active = active || !I.done;
-            if (!(exchange_->maxOver(active ? 1.0 : 0.0) > 0)) { ++g; break; }
         }
         itMax = std::max(itMax, g);
         for (const Pending& I : pending) account(I.b0, I.ni, I.it);
+        while (localSweep()) {}
         baseTaken_ = false;
     }
 
@@ -1990,6 +2035,24 @@ void ChainSystem::mergeInto(std::vector<int>& chains, const std::vector<int>& mo
 void ChainSystem::exchangeDeltas()
 {
     exchange_->sumChanges
+    (
+        chains_, [&](int k) { return delta_.data() + deltaOffset_[size_t(k)]; }
+    );
+}
+
+
+void ChainSystem::beginDeltas(const double x)
+{
+    exchange_->beginSum
+    (
+        chains_, [&](int k) { return delta_.data() + deltaOffset_[size_t(k)]; }, x
+    );
+}
+
+
+double ChainSystem::endDeltas()
+{
+    return exchange_->endSum
     (
         chains_, [&](int k) { return delta_.data() + deltaOffset_[size_t(k)]; }
     );

@@ -328,6 +328,36 @@ public:
         ) = 0;
         //- The largest of x over the processors
         virtual double maxOver(double x) = 0;
+
+        //- sumChanges in two halves, so that a processor does other work
+        //  while the messages travel: beginSum sends this processor's
+        //  changes and x, ready() tells whether endSum would not wait,
+        //  endSum replaces the changes by the sums (as sumChanges) and
+        //  returns the largest x of all processors (maxOver). delta's
+        //  values must stay as they are in between. By default the whole
+        //  exchange in beginSum and the all-reduce in endSum
+        virtual void beginSum
+        (
+            const std::vector<Chain>& chains,
+            const std::function<double*(int)>& delta,
+            double x
+        )
+        {
+            sumChanges(chains, delta);
+            x_ = x;
+        }
+        virtual bool ready() { return true; }
+        virtual double endSum
+        (
+            const std::vector<Chain>& /*chains*/,
+            const std::function<double*(int)>& /*delta*/
+        )
+        {
+            return maxOver(x_);
+        }
+
+    private:
+        double x_ = 0;
     };
 
     //- Resolve each contact once across processors (see Exchange): key[k]
@@ -537,6 +567,9 @@ private:
     void addShared(std::vector<int>& chains) { mergeInto(chains, sharedList_); }
     //- delta_ of the shared chains replaced by the other copies' sums
     void exchangeDeltas();
+    //- The same in halves (Exchange::beginSum, endSum), x's largest
+    void beginDeltas(double x);
+    double endDeltas();
     //- delta_[offset of k] = how many other processors flag shared chain k
     void sumSharedFlags(const std::function<bool(int)>& flag);
     double maxWallSpeed() const;        // fastest point of a moving wall
@@ -639,6 +672,7 @@ private:
     std::vector<double> delta_, sharedBase_;
     bool baseTaken_ = false;
     std::vector<char> islandShared_;
+    std::vector<std::pair<size_t, size_t>> localIslands_;   // (solveT)
     std::vector<int> pendingOf_, roots_, splitN_, mergeScratch_;
     std::vector<char> handedOver_;
     std::vector<double> kSplit_;

@@ -263,3 +263,180 @@ TEST(SplitPile, RestsAsTheWholeBedWithContactsResolvedOnce)
     EXPECT_LT(sinking, 0.01*s.diameter) << "the split bed sinks or rises";
     EXPECT_LT(worstDy, 0.01*s.diameter) << "the split bed differs from the whole";
 }
+
+
+namespace
+{
+
+// The exchange in halves (Exchange::beginSum, ready, endSum), as the
+// cloud's halo does it on two processors: x travels with the changes, and
+// ready() says "not yet" twice per exchange, so the solver sweeps its
+// islands of unshared chains in between
+class HalvesExchange : public ThreadExchange
+{
+    TwoSides& t_;
+    const int me_;
+    const std::vector<long>& key_;
+    const int nDofs_;
+    int notYet_ = 0;
+public:
+    long polls = 0, begun = 0;
+    HalvesExchange(TwoSides& t, int me, const std::vector<long>& key, int nDofs)
+    : ThreadExchange(t, me, key, nDofs), t_(t), me_(me), key_(key), nDofs_(nDofs) {}
+
+    void beginSum
+    (
+        const std::vector<Chain>& chains,
+        const std::function<double*(int)>& delta,
+        double x
+    ) override
+    {
+        ++begun;
+        std::vector<double>& mine = t_.slot[me_];
+        mine.assign(chains.size()*size_t(nDofs_) + 1, 0.0);
+        for (size_t k = 0; k < chains.size(); ++k)
+        {
+            const double* d = delta(int(k));
+            std::copy(d, d + nDofs_, mine.data() + size_t(key_[k])*nDofs_);
+        }
+        mine.back() = x;
+        notYet_ = 2;
+    }
+    bool ready() override { ++polls; return notYet_-- <= 0; }
+    double endSum
+    (
+        const std::vector<Chain>& chains,
+        const std::function<double*(int)>& delta
+    ) override
+    {
+        t_.barrier.wait();
+        const std::vector<double>& theirs = t_.slot[1 - me_];
+        for (size_t k = 0; k < chains.size(); ++k)
+        {
+            double* d = delta(int(k));
+            std::copy
+            (
+                theirs.data() + size_t(key_[k])*nDofs_,
+                theirs.data() + size_t(key_[k] + 1)*nDofs_, d
+            );
+        }
+        const double m = std::max(t_.slot[0].back(), t_.slot[1].back());
+        t_.barrier.wait();
+        return m;
+    }
+};
+
+} // End namespace
+
+
+TEST(SplitPile, ExchangeInHalvesGivesTheSameBedToTheBit)
+{
+    // the bed of RestsAsTheWholeBed..., smaller, cut at x = 0; only the
+    // chains near the cut are shared, so each side has islands of its own
+    // chains alone, swept while the messages travel. The two kinds of
+    // exchange must give the same states to the bit (the same sweeps)
+    const SystemParameters p = pileParameters();
+    const double W = 0.06;
+    const SegmentProperties s = rod(0.004, 8e-4);
+    ChainSystem settle(p);
+    addWalls(settle, W);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> U(-1, 1);
+    for (int row = 0; row < 6; ++row)
+    {
+        for (int col = 0; col < 4; ++col)
+        {
+            Chain c = Chain::uniform(Dimension::two, 3, s);
+            const Vec3 start(-W/2 + 0.002 + col*0.0145, 0.003 + row*0.004, 0);
+            c.setAxes(start, {Vec3(1, 0.1*U(rng), 0), Vec3(1, 0.1*U(rng), 0), Vec3(1, 0.1*U(rng), 0)});
+            c.setAllJoints({1e-6, 1e-9});
+            settle.addChain(c);
+        }
+    }
+    settle.advance(0.1);
+    const std::vector<Chain> bed = settle.chains();
+    const ChainSystem::ContactMemory memory = settle.contactMemory();
+    const size_t n = bed.size();
+    const int nDofs = bed[0].nDofs();
+    std::vector<long> key(n);
+    std::vector<char> owned[2], shared(n, 0);
+    for (size_t k = 0; k < n; ++k)
+    {
+        key[k] = long(k);
+        const double x = bed[k].massCentre().x();
+        for (int q = 0; q < 2; ++q) owned[q].push_back(q == (x < 0 ? 0 : 1));
+        shared[k] = std::abs(x) < 0.012;    // a chain's length of the cut
+    }
+
+    auto split = [&](bool halves, long& polls, long& begun)
+    {
+        TwoSides t;
+        std::unique_ptr<ChainSystem> side[2];
+        std::unique_ptr<ThreadExchange> ex[2];
+        for (int q = 0; q < 2; ++q)
+        {
+            side[q].reset(new ChainSystem(p));
+            addWalls(*side[q], W);
+            for (const Chain& c : bed) side[q]->addChain(c);
+            side[q]->setContactMemory(memory);
+            if (halves) ex[q].reset(new HalvesExchange(t, q, key, nDofs));
+            else ex[q].reset(new ThreadExchange(t, q, key, nDofs));
+            side[q]->setExchange(ex[q].get(), key, owned[q], shared);
+        }
+        auto run = [&](int q)
+        {
+            ChainSystem& me = *side[q];
+            const ChainSystem& other = *side[1 - q];
+            for (int k = 0; k < 100; ++k)
+            {
+                t.barrier.wait();
+                std::vector<Chain> ghosts;
+                for (size_t c = 0; c < n; ++c)
+                {
+                    if (!owned[q][c]) ghosts.push_back(other.chains()[c]);
+                }
+                t.barrier.wait();
+                size_t g = 0;
+                for (size_t c = 0; c < n; ++c)
+                {
+                    if (!owned[q][c]) me.setChain(int(c), ghosts[g++]);
+                }
+                me.step(1e-4);
+            }
+        };
+        std::thread a(run, 0), b(run, 1);
+        a.join();
+        b.join();
+        polls = begun = 0;
+        if (halves)
+        {
+            for (int q = 0; q < 2; ++q)
+            {
+                polls += static_cast<HalvesExchange&>(*ex[q]).polls;
+                begun += static_cast<HalvesExchange&>(*ex[q]).begun;
+            }
+        }
+        std::vector<Chain> out;
+        for (size_t c = 0; c < n; ++c) out.push_back(side[owned[0][c] ? 0 : 1]->chains()[c]);
+        return out;
+    };
+    long polls, begun;
+    const std::vector<Chain> blocking = split(false, polls, begun);
+    const std::vector<Chain> inHalves = split(true, polls, begun);
+    EXPECT_GT(begun, 100) << "the speeds are exchanged within the solves";
+    // each exchange polls once, and three times when islands of its own
+    // were left to sweep while "not yet"
+    EXPECT_GT(polls, begun) << "no island was swept while the messages travelled";
+    for (size_t c = 0; c < n; ++c)
+    {
+        ASSERT_TRUE(blocking[c].speeds().allFinite());
+        for (int j = 0; j < nDofs; ++j)
+        {
+            EXPECT_EQ(blocking[c].speeds()[j], inHalves[c].speeds()[j]) << "chain " << c;
+        }
+        for (int i = 0; i < blocking[c].nSegments(); ++i)
+        {
+            EXPECT_EQ((blocking[c].centre(i) - inHalves[c].centre(i)).norm(), 0.0) << "chain " << c;
+        }
+    }
+}

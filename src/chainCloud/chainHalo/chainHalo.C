@@ -415,6 +415,11 @@ Foam::label Foam::chainHalo::exchange
         bool single = true;
         for (const auto& to : sentTo_) single = single && to.size() <= 1;
         singleRound_ = returnReduce(single, andOp<bool>());
+        // (the halves of the exchange: the same choice on every processor)
+        halves_ = returnReduce
+        (
+            singleRound_ && procs_.size() == Pstream::nProcs() - 1, andOp<bool>()
+        );
     }
 
     label next = firstGhost - asideOwned_.size();
@@ -544,6 +549,16 @@ void Foam::chainHalo::transfer
     List<std::vector<double>>& in
 ) const
 {
+    UPstream::waitRequests(post(out, in));
+}
+
+
+Foam::label Foam::chainHalo::post
+(
+    const List<std::vector<double>>& out,
+    List<std::vector<double>>& in
+) const
+{
     // in pieces below Open MPI's shared-memory eager limit (4 kB): a
     // larger message waits for a rendezvous, which took 15 us against 3
     // for one below it (two 4.8 kB transfers and an all-reduce between the
@@ -577,7 +592,7 @@ void Foam::chainHalo::transfer
             );
         }
     }
-    UPstream::waitRequests(start);
+    return start;
 }
 
 
@@ -702,6 +717,84 @@ void Foam::chainHalo::sumChanges
 Foam::scalar Foam::chainHalo::maxOver(const scalar x)
 {
     return returnReduce(x, maxOp<scalar>());
+}
+
+
+void Foam::chainHalo::beginSum
+(
+    const std::vector<Chain>& chains,
+    const std::function<double*(int)>& delta,
+    const double x
+)
+{
+    if (!halves_)
+    {
+        ChainSystem::Exchange::beginSum(chains, delta, x);
+        return;
+    }
+    // as sumChanges' single round, x last
+    const auto t0 = std::chrono::steady_clock::now();
+    out_.setSize(procs_.size());
+    recv_.setSize(procs_.size());
+    forAll(procs_, q)
+    {
+        std::vector<double>& o = out_[q];
+        o.clear();
+        auto put = [&](const label k)
+        {
+            const double* d = delta(int(k));
+            o.insert(o.end(), d, d + chains[k].nDofs());
+        };
+        for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k) put(k);
+        for (const label k : send_[q]) put(k);
+        o.push_back(x);
+        recv_[q].resize(o.size());
+    }
+    sumX_ = x;
+    sumStart_ = post(out_, recv_);
+    sumNext_ = sumStart_;
+    exchangeTime_ +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+
+bool Foam::chainHalo::ready()
+{
+    if (!halves_) return true;
+    while (sumNext_ < UPstream::nRequests() && UPstream::finishedRequest(sumNext_))
+    {
+        ++sumNext_;
+    }
+    return sumNext_ >= UPstream::nRequests();
+}
+
+
+double Foam::chainHalo::endSum
+(
+    const std::vector<Chain>& chains,
+    const std::function<double*(int)>& delta
+)
+{
+    if (!halves_) return ChainSystem::Exchange::endSum(chains, delta);
+    const auto t0 = std::chrono::steady_clock::now();
+    UPstream::waitRequests(sumStart_);
+    double x = sumX_;
+    forAll(procs_, q)
+    {
+        const double* p = recv_[q].data();
+        auto take = [&](const label k)
+        {
+            double* d = delta(int(k));
+            for (int j = 0; j < chains[k].nDofs(); ++j) d[j] = *p++;
+        };
+        for (const label k : send_[q]) take(k);
+        for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k) take(k);
+        x = std::max(x, *p);
+    }
+    ++nExchanges_;
+    exchangeTime_ +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return x;
 }
 
 

@@ -131,6 +131,12 @@ class chainHalo
         //- Every chain sent has one copy at most (on every processor): one
         //  round of messages does, each side's change to the other
         bool singleRound_ = false;
+        //- beginSum's messages: the first request, the next to test, and
+        //  x; whether the halves apply (else the base class's; set by
+        //  exchange(), the same on every processor)
+        label sumStart_ = -1, sumNext_ = -1;
+        double sumX_ = 0;
+        bool halves_ = false;
         //- The speed exchanges since resetExchangeTime(), and the wall time
         //  in them (the wait for the neighbours included)
         label nExchanges_ = 0;
@@ -139,6 +145,13 @@ class chainHalo
         //- Send out[q] to and receive in[q] from each neighbour q (sizes
         //  known to both sides), non-blocking
         void transfer
+        (
+            const List<std::vector<double>>& out,
+            List<std::vector<double>>& in
+        ) const;
+        //- The same, without waiting: returns the first of its requests
+        //  (UPstream's), to wait for from there on
+        label post
         (
             const List<std::vector<double>>& out,
             List<std::vector<double>>& in
@@ -272,6 +285,23 @@ public:
 
         //- ChainSystem::Exchange: the largest of x over the processors
         virtual double maxOver(double x);
+
+        //- ChainSystem::Exchange: sumChanges in halves, x with the changes
+        //  (where one round of messages does, singleRound, and every
+        //  other processor is a neighbour: then the neighbours' x and this
+        //  one's are all there are; else sumChanges and maxOver)
+        virtual void beginSum
+        (
+            const std::vector<chainCore::Chain>& chains,
+            const std::function<double*(int)>& delta,
+            double x
+        );
+        virtual bool ready();
+        virtual double endSum
+        (
+            const std::vector<chainCore::Chain>& chains,
+            const std::function<double*(int)>& delta
+        );
 
     //- Speed exchanges (sumChanges) and their wall time since the last
     //  reset
