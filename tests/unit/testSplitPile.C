@@ -56,10 +56,12 @@ struct TwoSides
 
 class ThreadExchange : public ChainSystem::Exchange
 {
+protected:
     TwoSides& t_;
     const int me_;
     const std::vector<long>& key_;
     const int nDofs_;
+private:
     long calls_ = 0;
 public:
     ThreadExchange(TwoSides& t, int me, const std::vector<long>& key, int nDofs)
@@ -122,21 +124,19 @@ void addWalls(ChainSystem& sys, double W)
     sys.addWall(Wall::plane(Vec3(W/2, 0, 0), -Vec3::UnitX()));
 }
 
-} // End namespace
-
-
-TEST(SplitPile, RestsAsTheWholeBedWithContactsResolvedOnce)
+// A bed of 4 chains a row, settled for t in one system: its chains and
+// contact memory
+std::vector<Chain> settledBed
+(
+    const SystemParameters& p, double W, const SegmentProperties& s,
+    int rows, unsigned seed, double t, ChainSystem::ContactMemory& memory
+)
 {
-    const SystemParameters p = pileParameters();
-    const double W = 0.06;
-    const SegmentProperties s = rod(0.004, 8e-4);
-
-    // a bed of 48 chains, settled in one system
     ChainSystem settle(p);
     addWalls(settle, W);
-    std::mt19937 rng(2);
+    std::mt19937 rng(seed);
     std::uniform_real_distribution<double> U(-1, 1);
-    for (int row = 0; row < 12; ++row)
+    for (int row = 0; row < rows; ++row)
     {
         for (int col = 0; col < 4; ++col)
         {
@@ -147,14 +147,28 @@ TEST(SplitPile, RestsAsTheWholeBedWithContactsResolvedOnce)
             settle.addChain(c);
         }
     }
-    settle.advance(0.3);
-    const std::vector<Chain> bed = settle.chains();
+    settle.advance(t);
+    memory = settle.contactMemory();
+    return settle.chains();
+}
+
+} // End namespace
+
+
+TEST(SplitPile, RestsAsTheWholeBedWithContactsResolvedOnce)
+{
+    const SystemParameters p = pileParameters();
+    const double W = 0.06;
+    const SegmentProperties s = rod(0.004, 8e-4);
+
+    // a bed of 48 chains, settled in one system
+    ChainSystem::ContactMemory memory;
+    const std::vector<Chain> bed = settledBed(p, W, s, 12, 2, 0.3, memory);
     const size_t n = bed.size();
     const int nDofs = bed[0].nDofs();
 
     // the reference: the same bed in one system, with the settled bed's
     // contact memory (warm starts), as each side below
-    const ChainSystem::ContactMemory memory = settle.contactMemory();
     ChainSystem whole(p);
     addWalls(whole, W);
     for (const Chain& c : bed) whole.addChain(c);
@@ -274,15 +288,10 @@ namespace
 // islands of unshared chains in between
 class HalvesExchange : public ThreadExchange
 {
-    TwoSides& t_;
-    const int me_;
-    const std::vector<long>& key_;
-    const int nDofs_;
     int notYet_ = 0;
 public:
     long polls = 0, begun = 0;
-    HalvesExchange(TwoSides& t, int me, const std::vector<long>& key, int nDofs)
-    : ThreadExchange(t, me, key, nDofs), t_(t), me_(me), key_(key), nDofs_(nDofs) {}
+    using ThreadExchange::ThreadExchange;
 
     void beginSum
     (
@@ -338,24 +347,8 @@ TEST(SplitPile, ExchangeInHalvesGivesTheSameBedToTheBit)
     const SystemParameters p = pileParameters();
     const double W = 0.06;
     const SegmentProperties s = rod(0.004, 8e-4);
-    ChainSystem settle(p);
-    addWalls(settle, W);
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<double> U(-1, 1);
-    for (int row = 0; row < 6; ++row)
-    {
-        for (int col = 0; col < 4; ++col)
-        {
-            Chain c = Chain::uniform(Dimension::two, 3, s);
-            const Vec3 start(-W/2 + 0.002 + col*0.0145, 0.003 + row*0.004, 0);
-            c.setAxes(start, {Vec3(1, 0.1*U(rng), 0), Vec3(1, 0.1*U(rng), 0), Vec3(1, 0.1*U(rng), 0)});
-            c.setAllJoints({1e-6, 1e-9});
-            settle.addChain(c);
-        }
-    }
-    settle.advance(0.1);
-    const std::vector<Chain> bed = settle.chains();
-    const ChainSystem::ContactMemory memory = settle.contactMemory();
+    ChainSystem::ContactMemory memory;
+    const std::vector<Chain> bed = settledBed(p, W, s, 6, 5, 0.1, memory);
     const size_t n = bed.size();
     const int nDofs = bed[0].nDofs();
     std::vector<long> key(n);

@@ -1762,12 +1762,16 @@ Foam::Map<Foam::List<Type>> Foam::chainCloud::bySegment
     {
         // the chains lent out: their borrowers' numbers (those of a lent
         // chain kept here are a ghost's, of the contacts seen from here)
-        std::vector<std::vector<double>> values(perSegment.size());
-        for (size_t k = 0; k < perSegment.size(); ++k)
-        {
-            values[k].assign(perSegment[k].begin(), perSegment[k].end());
-        }
-        const List<List<scalarList>> back(halo_->returnLent(values));
+        const List<List<scalarList>> back
+        (
+            halo_->returnLent
+            (
+                [&](const label k, DynamicList<scalar>& data)
+                {
+                    for (const Value& x : perSegment[size_t(k)]) data.append(scalar(x));
+                }
+            )
+        );
         forAll(back, q)
         {
             forAll(back[q], j)

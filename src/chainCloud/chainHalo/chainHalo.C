@@ -456,7 +456,7 @@ Foam::label Foam::chainHalo::exchange
 
 Foam::List<Foam::List<Foam::scalarList>> Foam::chainHalo::returnLent
 (
-    const std::vector<std::vector<double>>& values
+    const std::function<void(label, DynamicList<scalar>&)>& values
 ) const
 {
     // the borrower sends, for each chain lent to it (in the order the
@@ -468,9 +468,10 @@ Foam::List<Foam::List<Foam::scalarList>> Foam::chainHalo::returnLent
         DynamicList<scalar> data;
         for (const label k : lentIn_[q])
         {
-            const std::vector<double>& v = values[size_t(k)];
-            data.append(scalar(v.size()));
-            for (const double x : v) data.append(x);
+            const label at = data.size();
+            data.append(0);
+            values(k, data);
+            data[at] = scalar(data.size() - at - 1);
         }
         UOPstream os(procs_[q], bufs);
         os << data;
@@ -596,6 +597,59 @@ Foam::label Foam::chainHalo::post
 }
 
 
+void Foam::chainHalo::packSingle
+(
+    const std::vector<Chain>& chains,
+    const std::function<double*(int)>& delta,
+    const double* x
+)
+{
+    // to each neighbour: the changes here of its chains (their ghosts
+    // here), then those of the chains sent to it (the only other copy);
+    // from it the same of ours and of its own, as long
+    out_.setSize(procs_.size());
+    recv_.setSize(procs_.size());
+    forAll(procs_, q)
+    {
+        std::vector<double>& o = out_[q];
+        o.clear();
+        auto put = [&](const label k)
+        {
+            const double* d = delta(int(k));
+            o.insert(o.end(), d, d + chains[k].nDofs());
+        };
+        for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k) put(k);
+        for (const label k : send_[q]) put(k);
+        if (x) o.push_back(*x);
+        recv_[q].resize(o.size());
+    }
+}
+
+
+const std::vector<const double*>& Foam::chainHalo::unpackSingle
+(
+    const std::vector<Chain>& chains,
+    const std::function<double*(int)>& delta
+)
+{
+    std::vector<const double*>& rest = recvRest_;
+    rest.resize(procs_.size());
+    forAll(procs_, q)
+    {
+        const double* p = recv_[q].data();
+        auto take = [&](const label k)
+        {
+            double* d = delta(int(k));
+            for (int j = 0; j < chains[k].nDofs(); ++j) d[j] = *p++;
+        };
+        for (const label k : send_[q]) take(k);
+        for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k) take(k);
+        rest[q] = p;
+    }
+    return rest;
+}
+
+
 void Foam::chainHalo::sumChanges
 (
     const std::vector<Chain>& chains,
@@ -616,34 +670,9 @@ void Foam::chainHalo::sumChanges
 
     if (singleRound_)
     {
-        // to each neighbour: the changes here of its chains (their ghosts
-        // here), then those of the chains sent to it (the only other copy);
-        // from it the same of ours and of its own, as long
-        auto put = [&](std::vector<double>& o, const label k)
-        {
-            const double* d = delta(int(k));
-            o.insert(o.end(), d, d + chains[k].nDofs());
-        };
-        auto take = [&](const double*& p, const label k)
-        {
-            double* d = delta(int(k));
-            for (int j = 0; j < chains[k].nDofs(); ++j) d[j] = *p++;
-        };
-        forAll(procs_, q)
-        {
-            std::vector<double>& o = out_[q];
-            o.clear();
-            for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k) put(o, k);
-            for (const label k : send_[q]) put(o, k);
-            recv_[q].resize(o.size());
-        }
+        packSingle(chains, delta, nullptr);
         transfer(out_, recv_);
-        forAll(procs_, q)
-        {
-            const double* p = recv_[q].data();
-            for (const label k : send_[q]) take(p, k);
-            for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k) take(p, k);
-        }
+        unpackSingle(chains, delta);
         clocked();
         return;
     }
@@ -734,22 +763,7 @@ void Foam::chainHalo::beginSum
     }
     // as sumChanges' single round, x last
     const auto t0 = std::chrono::steady_clock::now();
-    out_.setSize(procs_.size());
-    recv_.setSize(procs_.size());
-    forAll(procs_, q)
-    {
-        std::vector<double>& o = out_[q];
-        o.clear();
-        auto put = [&](const label k)
-        {
-            const double* d = delta(int(k));
-            o.insert(o.end(), d, d + chains[k].nDofs());
-        };
-        for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k) put(k);
-        for (const label k : send_[q]) put(k);
-        o.push_back(x);
-        recv_[q].resize(o.size());
-    }
+    packSingle(chains, delta, &x);
     sumX_ = x;
     sumStart_ = post(out_, recv_);
     sumNext_ = sumStart_;
@@ -779,18 +793,7 @@ double Foam::chainHalo::endSum
     const auto t0 = std::chrono::steady_clock::now();
     UPstream::waitRequests(sumStart_);
     double x = sumX_;
-    forAll(procs_, q)
-    {
-        const double* p = recv_[q].data();
-        auto take = [&](const label k)
-        {
-            double* d = delta(int(k));
-            for (int j = 0; j < chains[k].nDofs(); ++j) d[j] = *p++;
-        };
-        for (const label k : send_[q]) take(k);
-        for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k) take(k);
-        x = std::max(x, *p);
-    }
+    for (const double* p : unpackSingle(chains, delta)) x = std::max(x, *p);
     ++nExchanges_;
     exchangeTime_ +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -149,6 +149,23 @@ class chainHalo
             const List<std::vector<double>>& out,
             List<std::vector<double>>& in
         ) const;
+        //- The single round's messages (singleRound_): out_ to each
+        //  neighbour the changes here of its ghosts here, then of the
+        //  chains sent to it (and x, if given); recv_ sized alike
+        void packSingle
+        (
+            const std::vector<chainCore::Chain>& chains,
+            const std::function<double*(int)>& delta,
+            const double* x
+        );
+        //- delta from recv_ (the changes of the other copies); returns,
+        //  per neighbour, where recv_ goes on after them (x, if sent)
+        const std::vector<const double*>& unpackSingle
+        (
+            const std::vector<chainCore::Chain>& chains,
+            const std::function<double*(int)>& delta
+        );
+        std::vector<const double*> recvRest_;
         //- The same, without waiting: returns the first of its requests
         //  (UPstream's), to wait for from there on
         label post
@@ -229,12 +246,13 @@ public:
 
     //- Per-segment numbers of the chains lent out, from the borrowers that
     //  advanced them (what only they know: a lent chain's contacts and
-    //  the solver's work on it). values[k]: the chain core's chain k on
-    //  this processor, per segment. Returns, per neighbour q, the values
-    //  of lentOut()[q]'s chains in its order. Collective
+    //  the solver's work on it). values(k, data) appends those of the
+    //  chain core's chain k on this processor, per segment. Returns, per
+    //  neighbour q, the values of lentOut()[q]'s chains in its order.
+    //  Collective
     List<List<scalarList>> returnLent
     (
-        const std::vector<std::vector<double>>& values
+        const std::function<void(label, DynamicList<scalar>&)>& values
     ) const;
 
     //- Send the owned chains near each neighbour (speeds of their fastest
