@@ -238,6 +238,23 @@ void ChainSystem::setContactMemory(const ContactMemory& m)
 }
 
 
+void ChainSystem::mergeContactMemory(const ContactMemory& m)
+{
+    // (a key inserted twice keeps its first value: the own one)
+    auto merge = [](KeyCache& c, const std::vector<std::pair<uint64_t, Vec3>>& extra)
+    {
+        if (extra.empty()) return;
+        std::vector<KeyCache::Entry> all(c.begin(), c.end());
+        all.insert(all.end(), extra.begin(), extra.end());
+        c = KeyCache(all.begin(), all.end());
+    };
+    merge(specCache_, m.speculative);
+    merge(impactCache_, m.impact);
+    merge(history_, m.history);
+    handedOver_.assign(chains_.size(), 0);
+}
+
+
 bool ChainSystem::decodeContactKey
 (
     uint64_t key, uint64_t& a, uint64_t& b, int& feature, int& shift

@@ -153,6 +153,13 @@ public:
     };
     ContactMemory contactMemory() const;
     void setContactMemory(const ContactMemory& m);
+    //- Add the entries of m that the memory lacks (the memory of contacts
+    //  that another processor resolved until now and this one resolves
+    //  from now on, sent by it: setExchange); its own entries stay. The
+    //  chains whose owner changed then keep their contacts' memory: a
+    //  contact of theirs without memory is a new one, restituted as in
+    //  serial
+    void mergeContactMemory(const ContactMemory& m);
 
     //- The key of a contact in the memory: global segment indices a < b
     //  (b = nSegments() + the wall's index for a wall contact), the

@@ -433,3 +433,150 @@ TEST(SplitPile, ExchangeInHalvesGivesTheSameBedToTheBit)
         }
     }
 }
+
+
+namespace
+{
+
+// The split bed of RestsAsTheWholeBed..., with the chains near the cut
+// handed to the other side every 40 steps (the cloud's lending: the
+// processor that advances a chain resolves its contacts); each side takes
+// the other's contact memory for the contacts it resolves from then on
+// (mergeContactMemory, as the cloud's sharedMemory hands it over).
+// Returns the largest height difference from the whole bed and the largest
+// kinetic energy of a side, and the whole bed's and the sides' solver
+// sweeps
+struct HandOver { double dy = 0, ke = 0, wholeKE = 0; long wholeSweeps = 0, sideSweeps = 0; int handed = 0; };
+
+HandOver handOver()
+{
+    const SystemParameters p = pileParameters();
+    const double W = 0.06;
+    const SegmentProperties s = rod(0.004, 8e-4);
+    ChainSystem::ContactMemory memory;
+    const std::vector<Chain> bed = settledBed(p, W, s, 12, 2, 0.3, memory);
+    const size_t n = bed.size();
+    const int nDofs = bed[0].nDofs();
+
+    ChainSystem whole(p);
+    addWalls(whole, W);
+    for (const Chain& c : bed) whole.addChain(c);
+    whole.setContactMemory(memory);
+
+    TwoSides t;
+    std::vector<long> key(n);
+    std::vector<char> owned[2], shared(n, 1);
+    for (size_t k = 0; k < n; ++k)
+    {
+        key[k] = long(k);
+        const int side = bed[k].massCentre().x() < 0 ? 0 : 1;
+        for (int q = 0; q < 2; ++q) owned[q].push_back(q == side);
+    }
+    std::unique_ptr<ChainSystem> side[2];
+    std::unique_ptr<ThreadExchange> ex[2];
+    for (int q = 0; q < 2; ++q)
+    {
+        side[q].reset(new ChainSystem(p));
+        addWalls(*side[q], W);
+        for (const Chain& c : bed) side[q]->addChain(c);
+        side[q]->setContactMemory(memory);
+        ex[q].reset(new ThreadExchange(t, q, key, nDofs));
+        side[q]->setExchange(ex[q].get(), key, owned[q], shared);
+    }
+
+    HandOver r;
+    const double h = 1e-4;
+    const int steps = 400;
+    for (int k = 0; k < steps; ++k)
+    {
+        whole.step(h);
+        r.wholeKE = std::max(r.wholeKE, whole.kineticEnergy());
+        r.wholeSweeps += whole.statistics().iterations;
+    }
+    double ke[2] = {0, 0};
+    long sweeps[2] = {0, 0};
+    int handed = 0;
+    auto run = [&](int q)
+    {
+        ChainSystem& me = *side[q];
+        const ChainSystem& other = *side[1 - q];
+        for (int k = 0; k < steps; ++k)
+        {
+            t.barrier.wait();
+            if (k > 0 && k % 40 == 0)
+            {
+                // the chains within 10 mm of the cut change side
+                std::vector<char> mine(n);
+                int m = 0;
+                for (size_t c = 0; c < n; ++c)
+                {
+                    const int owner = owned[0][c] ? 0 : 1;
+                    const Chain& a = (owner == q ? me : other).chains()[c];
+                    const bool flip = std::abs(a.massCentre().x()) < 0.01;
+                    mine[c] = flip ? !owned[q][c] : owned[q][c];
+                    m += flip;
+                }
+                const ChainSystem::ContactMemory theirs = other.contactMemory();
+                t.barrier.wait();
+                owned[q] = mine;
+                if (q == 0) handed += m;
+                me.setExchange(ex[q].get(), key, owned[q], shared);
+                me.mergeContactMemory(theirs);
+            }
+            std::vector<Chain> ghosts;
+            for (size_t c = 0; c < n; ++c)
+            {
+                if (!owned[q][c]) ghosts.push_back(other.chains()[c]);
+            }
+            t.barrier.wait();
+            size_t g = 0;
+            for (size_t c = 0; c < n; ++c)
+            {
+                if (!owned[q][c]) me.setChain(int(c), ghosts[g++]);
+            }
+            me.step(h);
+            sweeps[q] += me.statistics().iterations;
+            double e = 0;
+            for (size_t c = 0; c < n; ++c)
+            {
+                if (owned[q][c]) e += me.chains()[c].kineticEnergy();
+            }
+            ke[q] = std::max(ke[q], e);
+        }
+    };
+    std::thread a(run, 0), b(run, 1);
+    a.join();
+    b.join();
+    r.handed = handed;
+    r.ke = std::max(ke[0], ke[1]);
+    r.sideSweeps = std::max(sweeps[0], sweeps[1]);
+    for (size_t c = 0; c < n; ++c)
+    {
+        const int q = owned[0][c] ? 0 : 1;
+        const Chain& mine = side[q]->chains()[c];
+        for (int i = 0; i < mine.nSegments(); ++i)
+        {
+            r.dy = std::max(r.dy, std::abs(mine.centre(i).y() - whole.chains()[c].centre(i).y()));
+        }
+    }
+    return r;
+}
+
+} // End namespace
+
+
+TEST(SplitPile, HandedOverContactsKeepTheirMemory)
+{
+    // 216 chains handed over in 9 rounds. With the memory handed over the
+    // split bed moves as the whole one, to round-off, and its solver needs
+    // the whole bed's sweeps (its warm starts are whole); measured without
+    // it (the mergeContactMemory call left out): heights 2.0e-6 m from the
+    // whole bed's, kinetic energy 2.3e-11 against 8.4e-20 J, 18 times the
+    // sweeps
+    const HandOver r = handOver();
+    EXPECT_GT(r.handed, 100);
+    EXPECT_LT(r.dy, 1e-9) << "the split bed parts from the whole";
+    EXPECT_LT(r.ke, 100*r.wholeKE + 1e-18) << "the split bed stirs";
+    EXPECT_LE(double(r.sideSweeps), 1.1*double(r.wholeSweeps))
+        << "the handed-over contacts lost their warm starts";
+}

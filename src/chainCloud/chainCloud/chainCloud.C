@@ -129,13 +129,6 @@ void Foam::chainCloud::readParameters()
                 << "    Valid choices: " << bys << exit(FatalIOError);
         }
         lendGain_ = d.getCheckOrDefault<scalar>("lendGain", 0.5, scalarMinMax(SMALL, 1));
-        if (lendBy_ != "none" && contactsOnce_)
-        {
-            FatalIOErrorInFunction(d)
-                << "lendChains " << lendBy_ << " needs parallelContacts "
-                << "bothSides (once here): use lendChains none"
-                << exit(FatalIOError);
-        }
         if (Pstream::parRun())
         {
             Info<< "Contacts between processors' chains resolved "
@@ -1050,6 +1043,18 @@ void Foam::chainCloud::readContactMemory()
     system_.replaceChains(std::move(chains), std::vector<int>(ids.size(), -1));
     system_.setContactMemory(m);
     systemIds_ = ids;
+    if (halo_.valid())
+    {
+        // the chains of the neighbours held here then (the file does not
+        // say whose: every one's; what a neighbour does not hold it leaves)
+        DynamicList<label> others;
+        for (const label id : ids)
+        {
+            if (!here.found(id)) others.append(id);
+        }
+        ghostsFrom_.setSize(halo_->nNeighbours());
+        for (labelList& l : ghostsFrom_) l = others;
+    }
 }
 
 
@@ -1381,6 +1386,161 @@ void Foam::chainCloud::keepFreedMemory()
 }
 
 
+Foam::List<Foam::scalarList> Foam::chainCloud::sharedMemory
+(
+    const labelList& ids
+) const
+{
+    // each neighbour's chains here (its ghosts, the chains sent to it or
+    // lent to it, and its chains held here in the last step, lent here or
+    // not: it holds them still), by id, and the chain core's memory
+    // entries (in the numbering of the last step: systemIds_) that name
+    // one of them, as (kind, id a, segment, id b or -1 - wall, segment,
+    // feature, value). (A neighbour from the 31st on shares bit 30 with
+    // the others there: they get more than they hold, which they leave.)
+    const labelList& procs = halo_->neighbours();
+    const label nq = procs.size();
+    Map<label> mask(4*ids.size());
+    auto mark = [&](const label id, const label q)
+    {
+        auto it = mask.find(id);
+        if (it.found()) it.val() |= label(1) << min(q, label(30));
+        else mask.insert(id, label(1) << min(q, label(30)));
+    };
+    forAll(procs, q)
+    {
+        for (const label k : halo_->sent()[q]) mark(ids[k], q);
+        for (const label k : halo_->pairedIn()[q]) mark(ids[k], q);
+        for (const label k : halo_->lentOut()[q]) mark(ownedIds_[k], q);
+        if (q < ghostsFrom_.size())
+        {
+            for (const label id : ghostsFrom_[q]) mark(id, q);
+        }
+    }
+    const std::vector<Chain>& old = system_.chains();
+    labelList oldMask(old.size(), 0);
+    std::vector<uint64_t> first(old.size() + 1, 0);
+    std::vector<label> chainOf;
+    forAll(oldMask, c)
+    {
+        if (c < systemIds_.size())
+        {
+            const auto it = mask.cfind(systemIds_[c]);
+            if (it.found()) oldMask[c] = it.val();
+        }
+        first[c + 1] = first[c] + uint64_t(old[c].nSegments());
+        for (int s = 0; s < old[c].nSegments(); ++s) chainOf.push_back(c);
+    }
+    const uint64_t nSeg = first.back();
+    List<DynamicList<scalar>> out(nq);
+    const ChainSystem::ContactMemory m = system_.contactMemory();
+    const std::vector<std::pair<uint64_t, Vec3>>* parts[3] =
+        {&m.speculative, &m.impact, &m.history};
+    for (int kind = 0; kind < 3; ++kind)
+    {
+        for (const auto& e : *parts[kind])
+        {
+            uint64_t a, b;
+            int feature, shift;
+            if (!system_.decodeContactKey(e.first, a, b, feature, shift) || shift != 0) continue;
+            const label ca = chainOf[a];
+            const label cb = (b < nSeg) ? chainOf[b] : -1;
+            const label bits = oldMask[ca] | (cb >= 0 ? oldMask[cb] : label(0));
+            if (!bits) continue;
+            const scalar entry[9] =
+            {
+                scalar(kind), scalar(systemIds_[ca]), scalar(a - first[ca]),
+                (cb >= 0) ? scalar(systemIds_[cb]) : scalar(-1 - label(b - nSeg)),
+                (cb >= 0) ? scalar(b - first[cb]) : scalar(0),
+                scalar(feature), e.second.x(), e.second.y(), e.second.z()
+            };
+            for (label q = 0; q < nq; ++q)
+            {
+                if (!(bits & (label(1) << min(q, label(30))))) continue;
+                for (const scalar x : entry) out[q].append(x);
+            }
+        }
+    }
+    List<scalarList> result(nq);
+    forAll(out, q) result[q].transfer(out[q]);
+    return result;
+}
+
+
+void Foam::chainCloud::mergeSharedMemory(const List<scalarList>& out)
+{
+    // sends sharedMemory's entries, takes the neighbours' into the new
+    // numbering (a pair whose order here is the other's reversed: the
+    // normal flips, so the first tangent does and the second does not,
+    // which takes the value's third component's sign; the ends of a
+    // parallel pair, features 1 and 2, go by the other segment's axis,
+    // swapped if it points the other way)
+    const labelList& procs = halo_->neighbours();
+    PstreamBuffers bufs(Pstream::commsTypes::nonBlocking);
+    forAll(procs, q)
+    {
+        UOPstream os(procs[q], bufs);
+        os << out[q];
+    }
+    bufs.finishedSends();
+    const std::vector<Chain>& chains = system_.chains();
+    Map<label> at(2*systemIds_.size());
+    forAll(systemIds_, k) at.insert(systemIds_[k], k);
+    std::vector<uint64_t> first(chains.size() + 1, 0);
+    for (size_t c = 0; c < chains.size(); ++c) first[c + 1] = first[c] + uint64_t(chains[c].nSegments());
+    const uint64_t nSeg = first.back();
+    ChainSystem::ContactMemory m;
+    std::vector<std::pair<uint64_t, Vec3>>* parts[3] =
+        {&m.speculative, &m.impact, &m.history};
+    forAll(procs, q)
+    {
+        UIPstream is(procs[q], bufs);
+        scalarList in;
+        is >> in;
+        for (label i = 0; i + 8 < in.size(); i += 9)
+        {
+            const auto ia = at.cfind(label(in[i + 1]));
+            if (!ia.found()) continue;
+            const label ca = ia.val();
+            const int sa = int(in[i + 2]);
+            const label idB = label(in[i + 3]);
+            const int sb = int(in[i + 4]);
+            int feature = int(in[i + 5]);
+            Vec3 v(in[i + 6], in[i + 7], in[i + 8]);
+            if (sa >= chains[ca].nSegments()) continue;
+            uint64_t a = first[ca] + uint64_t(sa), b;
+            if (idB < 0)
+            {
+                b = nSeg + uint64_t(-1 - idB);
+            }
+            else
+            {
+                const auto ib = at.cfind(idB);
+                if (!ib.found() || sb >= chains[ib.val()].nSegments()) continue;
+                const label cb = ib.val();
+                b = first[cb] + uint64_t(sb);
+                if (b < a)
+                {
+                    std::swap(a, b);
+                    v.z() = -v.z();
+                    if (feature == 1 || feature == 2)
+                    {
+                        const Vec3 ta = chains[ca].segmentEnd(sa) - chains[ca].segmentStart(sa);
+                        const Vec3 tb = chains[cb].segmentEnd(sb) - chains[cb].segmentStart(sb);
+                        if (ta.dot(tb) < 0) feature = 3 - feature;
+                    }
+                }
+                else if (b == a) continue;
+            }
+            const int kind = int(in[i]);
+            if (kind < 0 || kind > 2) continue;
+            parts[kind]->push_back({ChainSystem::contactKey(a, b, feature, 0), v});
+        }
+    }
+    system_.mergeContactMemory(m);
+}
+
+
 void Foam::chainCloud::buildSystem
 (
     const DynamicList<chainParcel*>& parcels,
@@ -1450,6 +1610,20 @@ void Foam::chainCloud::buildSystem
         for (Chain& g : ghosts) chains.push_back(std::move(g));
         ids.append(ghostIds);
     }
+    // parallelContacts once: the memory of the contacts of chains now held
+    // by a neighbour too, which it may resolve from now on (sent before
+    // the chain core takes the new chains, merged after)
+    List<scalarList> memoryOut;
+    if (halo_.valid() && contactsOnce_)
+    {
+        memoryOut = sharedMemory(ids);
+        // (the next step's: the chains of each neighbour held here)
+        ghostsFrom_.setSize(halo_->nNeighbours());
+        forAll(ghostsFrom_, q)
+        {
+            ghostsFrom_[q] = SubList<label>(ids, halo_->ghostCount(q), halo_->ghostStart(q));
+        }
+    }
     if
     (
         ids.size() == systemIds_.size() && UList<label>(ids) == systemIds_
@@ -1478,20 +1652,14 @@ void Foam::chainCloud::buildSystem
     {
         // each contact resolved once: the chain core's rule needs the
         // chains' ids, which it owns, and which others hold as well
+        // (with lending, the chains this processor advances)
         const label n = systemIds_.size();
         std::vector<long> key(n);
-        std::vector<char> owned(n, 0), shared(n, 0);
-        for (label k = 0; k < n; ++k)
-        {
-            key[k] = long(systemIds_[k]);
-            owned[k] = (k < nCoreOwned_);
-            shared[k] = (k >= nCoreOwned_);
-        }
-        for (const labelList& sent : halo_->sent())
-        {
-            for (const label k : sent) shared[k] = 1;
-        }
+        for (label k = 0; k < n; ++k) key[k] = long(systemIds_[k]);
+        std::vector<char> owned, shared;
+        halo_->roles(n, nCoreOwned_, owned, shared);
         system_.setExchange(halo_.operator->(), key, owned, shared);
+        mergeSharedMemory(memoryOut);
     }
 }
 
@@ -1675,8 +1843,11 @@ void Foam::chainCloud::evolve()
             const scalar chainSteps =
                 scalar(system_.chains().size())
                *scalar(system_.statistics().totalSteps - steps0);
+            // (coreTime with parallelContacts once: less the time in the
+            // speed exchanges, where a processor waits for the others)
             const scalar work = (lendBy_ == "coreTime")
-                ? coreTime_ : contactSweeps_ + 36*contactSteps_ + 160*chainSteps;
+                ? coreTime_ - (contactsOnce_ ? halo_->exchangeTime() : 0)
+                : contactSweeps_ + 36*contactSteps_ + 160*chainSteps;
             halo_->balance(work, scalar(system_.chains().size()));
         }
     }

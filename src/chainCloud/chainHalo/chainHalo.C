@@ -112,6 +112,7 @@ void Foam::chainHalo::build()
     recvCount_.setSize(procs_.size(), 0);
     lentOut_.setSize(procs_.size());
     lentIn_.setSize(procs_.size());
+    pairedIn_.setSize(procs_.size());
     stateOut_.setSize(procs_.size());
     stateIn_.setSize(procs_.size());
     if (lend_.size() != procs_.size()) lend_.setSize(procs_.size(), scalar(0));
@@ -213,6 +214,30 @@ Foam::label Foam::chainHalo::nLentIn() const
     label n = 0;
     for (const labelList& l : lentIn_) n += l.size();
     return n;
+}
+
+
+void Foam::chainHalo::roles
+(
+    const label nCore,
+    const label firstGhost,
+    std::vector<char>& advanced,
+    std::vector<char>& shared
+) const
+{
+    // advanced here: the owned chains the core holds but those lent out,
+    // and those lent here; shared: a copy in another processor's core
+    // (the ghosts but those their lender set aside, the chains sent)
+    advanced.assign(size_t(nCore), 0);
+    shared.assign(size_t(nCore), 0);
+    for (label k = 0; k < firstGhost; ++k) advanced[size_t(k)] = 1;
+    for (const label k : lentOutCore_) advanced[size_t(k)] = 0;
+    forAll(procs_, q)
+    {
+        for (const label k : lentIn_[q]) advanced[size_t(k)] = 1;
+        for (const label k : pairedIn_[q]) shared[size_t(k)] = 1;
+        for (const label k : send_[q]) shared[size_t(k)] = 1;
+    }
 }
 
 
@@ -382,7 +407,8 @@ Foam::label Foam::chainHalo::exchange
         {
             if (coreOf[k] >= 0) send.append(coreOf[k]);
             ids.append(ownedIds[k]);
-            lent.append(1);
+            // 1: kept in the chain core here (a ghost), 2: set aside
+            lent.append(coreOf[k] >= 0 ? 1 : 2);
             owned[k].pack(data);
         }
         forAll(candidates[q], i)
@@ -432,15 +458,17 @@ Foam::label Foam::chainHalo::exchange
         recvStart_[q] = next;
         recvCount_[q] = ids.size();
         const double* p = data.cdata();
-        DynamicList<label> in, stateIn;
+        DynamicList<label> in, stateIn, paired(ids.size());
         forAll(ids, i)
         {
             ghosts.push_back(Chain::unpack(p));
             ghostIds.append(ids[i]);
             (lent[i] ? in : stateIn).append(next + i);
+            if (lent[i] != 2) paired.append(next + i);
         }
         next += ids.size();
         lentIn_[q].transfer(in);
+        pairedIn_[q].transfer(paired);
         // the state: of the ghosts from q, and of the chains lent to q
         for (const label k : lentOut_[q]) stateIn.append(coreOf[k]);
         stateIn_[q].transfer(stateIn);
@@ -449,6 +477,14 @@ Foam::label Foam::chainHalo::exchange
     forAll(procs_, q)
     {
         for (const label k : lentIn_[q]) stateOut_[q].append(k);
+    }
+    lentOutCore_.clear();
+    forAll(procs_, q)
+    {
+        for (const label k : lentOut_[q])
+        {
+            if (coreOf[k] >= 0) lentOutCore_.append(coreOf[k]);
+        }
     }
     return nSent;
 }
@@ -618,7 +654,7 @@ void Foam::chainHalo::packSingle
             const double* d = delta(int(k));
             o.insert(o.end(), d, d + chains[k].nDofs());
         };
-        for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k) put(k);
+        for (const label k : pairedIn_[q]) put(k);
         for (const label k : send_[q]) put(k);
         if (x) o.push_back(*x);
         recv_[q].resize(o.size());
@@ -643,7 +679,7 @@ const std::vector<const double*>& Foam::chainHalo::unpackSingle
             for (int j = 0; j < chains[k].nDofs(); ++j) d[j] = *p++;
         };
         for (const label k : send_[q]) take(k);
-        for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k) take(k);
+        for (const label k : pairedIn_[q]) take(k);
         rest[q] = p;
     }
     return rest;
@@ -682,7 +718,7 @@ void Foam::chainHalo::sumChanges
     {
         std::vector<double>& o = out_[q];
         o.clear();
-        for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k)
+        for (const label k : pairedIn_[q])
         {
             const double* d = delta(int(k));
             o.insert(o.end(), d, d + chains[k].nDofs());
@@ -733,7 +769,7 @@ void Foam::chainHalo::sumChanges
     forAll(procs_, q)
     {
         const double* p = back_[q].data();
-        for (label k = recvStart_[q]; k < recvStart_[q] + recvCount_[q]; ++k)
+        for (const label k : pairedIn_[q])
         {
             double* d = delta(int(k));
             for (int j = 0; j < chains[k].nDofs(); ++j) d[j] = *p++;

@@ -44,7 +44,10 @@ Description
     keeps those it can still meet as ghosts refreshed from the borrower,
     sets the others aside, and takes every lent chain's state back at the
     end of the step: the boundary between the chains each advances moves,
-    the parcels (cells, ledger, output) stay.
+    the parcels (cells, ledger, output) stay. With each contact resolved
+    once (the speed exchange, sumChanges), a processor stands for the
+    chains it advances (roles()), and the copies paired in the exchange
+    are those in both chain cores (a chain set aside has none).
 
     What this gives: chains apart from the processor boundary, and pairs
     that meet across it with no third body in contact, move exactly as in
@@ -102,6 +105,11 @@ class chainHalo
     //- Ghosts received from each neighbour: first system index and count
     labelList recvStart_, recvCount_;
 
+    //- The ghosts from each neighbour that it holds in its chain core too
+    //  (all but the chains it lent here and set aside), in its order of
+    //  send_: the copies whose speed changes the exchange pairs
+    List<labelList> pairedIn_;
+
         //- Lending (balance()): per neighbour, the owned chains lent to it
         //  (it advances them; they are ghosts here) and the system indices
         //  of those it lent to this processor (advanced here, ghosts there)
@@ -121,6 +129,8 @@ class chainHalo
         //  the others, set aside: copies kept up to date by refresh() (a
         //  negative index -1 - j in stateIn_ names aside_[j])
         labelList keptOwned_, asideOwned_;
+        //- The chain core's indices of the chains lent out and kept
+        labelList lentOutCore_;
         mutable std::vector<chainCore::Chain> aside_;
 
         //- The speed exchange (sumChanges): per owned chain sent, where
@@ -236,6 +246,18 @@ public:
     const scalarList& lend() const { return lend_; }
     void setLend(const labelList& procs, const scalarList& lend);
 
+    //- The roles of the chain core's nCore chains after exchange()
+    //  (firstGhost owned chains first): advanced[k] whether this processor
+    //  advances chain k (its own but those lent out, and those lent to it),
+    //  shared[k] whether another processor's chain core holds a copy of it
+    void roles
+    (
+        label nCore,
+        label firstGhost,
+        std::vector<char>& advanced,
+        std::vector<char>& shared
+    ) const;
+
     //- Chains lent to neighbours and lent by them in the last exchange
     label nLentOut() const;
     label nLentIn() const;
@@ -286,6 +308,15 @@ public:
     //- The owned chains sent to each neighbour as ghosts at the last
         //  exchange (chain core indices)
         const List<labelList>& sent() const { return send_; }
+
+        //- The ghosts from each neighbour that it holds in its chain core
+        //  too (chain core indices)
+        const List<labelList>& pairedIn() const { return pairedIn_; }
+
+        //- The ghosts received from neighbour q (chain core indices from
+        //  start, count of them)
+        label ghostStart(label q) const { return recvStart_[q]; }
+        label ghostCount(label q) const { return recvCount_[q]; }
 
         //- ChainSystem::Exchange: each ghost's change of speeds goes to its
         //  owner, which sums its copies' changes and sends each holder of
