@@ -440,12 +440,13 @@ Foam::label Foam::chainHalo::exchange
     {
         bool single = true;
         for (const auto& to : sentTo_) single = single && to.size() <= 1;
-        singleRound_ = returnReduce(single, andOp<bool>());
-        // (the halves of the exchange: the same choice on every processor)
-        halves_ = returnReduce
-        (
-            singleRound_ && procs_.size() == Pstream::nProcs() - 1, andOp<bool>()
-        );
+        // one reduction for both choices, the same on every processor: 2
+        // where one round does and every other processor is a neighbour
+        // (the halves of the exchange), 1 where one round does
+        label how = single ? (procs_.size() == Pstream::nProcs() - 1 ? 2 : 1) : 0;
+        reduce(how, minOp<label>());
+        singleRound_ = (how >= 1);
+        halves_ = (how == 2);
     }
 
     label next = firstGhost - asideOwned_.size();
