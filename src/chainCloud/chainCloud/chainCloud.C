@@ -1610,11 +1610,13 @@ void Foam::chainCloud::buildSystem
         for (Chain& g : ghosts) chains.push_back(std::move(g));
         ids.append(ghostIds);
     }
-    // parallelContacts once: the memory of the contacts of chains now held
-    // by a neighbour too, which it may resolve from now on (sent before
-    // the chain core takes the new chains, merged after)
+    // the memory of the contacts of chains now held by a neighbour too,
+    // which it may resolve from now on (a chain lent to it, a ghost it did
+    // not hold, with parallelContacts once a contact of a chain whose
+    // advancer changed): sent before the chain core takes the new chains,
+    // merged after
     List<scalarList> memoryOut;
-    if (halo_.valid() && contactsOnce_)
+    if (halo_.valid())
     {
         memoryOut = sharedMemory(ids);
         // (the next step's: the chains of each neighbour held here)
@@ -1659,8 +1661,8 @@ void Foam::chainCloud::buildSystem
         std::vector<char> owned, shared;
         halo_->roles(n, nCoreOwned_, owned, shared);
         system_.setExchange(halo_.operator->(), key, owned, shared);
-        mergeSharedMemory(memoryOut);
     }
+    if (halo_.valid()) mergeSharedMemory(memoryOut);
 }
 
 

@@ -159,8 +159,8 @@ private:
         //  model); bothSides: resolved by both (each side's ghosts' results
         //  discarded)
         bool contactsOnce_ = false;
-        //- parallelContacts once: the ids of the chains of each neighbour
-        //  held here in the last step (sharedMemory)
+        //- Parallel runs: the ids of the chains of each neighbour held here
+        //  in the last step (sharedMemory)
         List<labelList> ghostsFrom_;
         //- lendChains: what the halo balances by lending chains (none,
         //  work: the chain core's counted work, coreTime: its time), and
@@ -227,7 +227,7 @@ private:
     void moveWalls(scalar dt);
     void shareWalls(bool first);
     void buildSystem(const DynamicList<chainParcel*>& parcels, scalar dt);
-    //- parallelContacts once: per neighbour, the chain core's memory of
+    //- Parallel runs: per neighbour, the chain core's memory of
     //  the contacts of the chains it holds too (ids: the chain core's new
     //  chains), by chain id; and the neighbours' taken into the memory
     //  (collective), so that a contact resolved by another processor until

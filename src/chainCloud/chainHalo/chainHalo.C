@@ -284,9 +284,15 @@ Foam::label Foam::chainHalo::exchange
     // 0. the chains lent to each neighbour (balance()): those whose mass
     //    centres lie nearest the boundary, up to 16 reaches deep, none
     //    within reach of a third processor (it holds them as ghosts of
-    //    this one, refreshed from here) nor lent twice. D: the distance
-    //    of the first mass centre not lent (all nearer are lent)
+    //    this one, refreshed from here) nor lent twice. D: the depth lent,
+    //    the distance of the first mass centre beyond those lent; Dg: the
+    //    distance of the nearest mass centre of a chain advanced here (D,
+    //    or nearer, a chain near a third processor that is not lent), the
+    //    neighbour's ghosts' reach shortened by it (the chains it advances
+    //    cannot meet ours nearer): as those of the lent chains within Dg
+    //    that could meet no chain advanced here
     scalarList dOut(procs_.size(), scalar(0)), dIn(procs_.size(), scalar(0));
+    scalarList dGhost(procs_.size(), scalar(0));
     List<char> isLent(label(owned.size()), char(0));
     forAll(procs_, q)
     {
@@ -310,20 +316,28 @@ Foam::label Foam::chainHalo::exchange
             if (isLent[label(k)]) continue;
             const Vec3 x = owned[k].massCentre();
             const scalar d = pointDistance(point(x.x(), x.y(), x.z()), q, far);
-            if (d < far && !third(label(k))) near.append({d, label(k)});
+            if (d < far) near.append({d, label(k)});
         }
         std::sort(near.begin(), near.end());
-        const label m = min(n, near.size());
-        dOut[q] = (m < near.size()) ? near[m].first : far;
-        DynamicList<label> out(m);
-        for (label i = 0; i < m; ++i)
+        DynamicList<std::pair<scalar, label>> lent(n);
+        dGhost[q] = far;
+        label i = 0;
+        for (; i < near.size() && lent.size() < n; ++i)
         {
-            const label k = near[i].second;
+            if (third(near[i].second)) dGhost[q] = min(dGhost[q], near[i].first);
+            else lent.append(near[i]);
+        }
+        dOut[q] = (i < near.size()) ? near[i].first : far;
+        dGhost[q] = min(dGhost[q], dOut[q]);
+        DynamicList<label> out(lent.size());
+        for (const auto& e : lent)
+        {
+            const label k = e.second;
             out.append(k);
             // a lent chain whose mass centre lies more than its reach and
-            // an extent (reach + base) nearer the boundary than D cannot
+            // an extent (reach + base) nearer the boundary than Dg cannot
             // meet a chain advanced here: set aside
-            isLent[k] = (near[i].first < dOut[q] - (2*base + (speed[k] + V)*dt)) ? 2 : 1;
+            isLent[k] = (e.first < dGhost[q] - (2*base + (speed[k] + V)*dt)) ? 2 : 1;
         }
         lentOut_[q].transfer(out);
     }
@@ -380,7 +394,7 @@ Foam::label Foam::chainHalo::exchange
         forAll(procs_, q)
         {
             UOPstream os(procs_[q], bufs);
-            os << vOut[q] << dOut[q];
+            os << vOut[q] << dGhost[q];
         }
         bufs.finishedSends();
         forAll(procs_, q)
@@ -392,7 +406,7 @@ Foam::label Foam::chainHalo::exchange
 
     // 2. the chains lent, then those of the others within
     //    base + (v_k + v_q) dt, v_q the fastest of q's candidates, of what
-    //    q advances (D_out farther, D_in nearer): sent whole
+    //    q advances (D farther, q's Dg nearer): sent whole
     PstreamBuffers bufs(Pstream::commsTypes::nonBlocking);
     label nSent = 0;
     sentTo_.assign(owned.size(), {});

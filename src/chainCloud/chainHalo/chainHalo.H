@@ -285,13 +285,14 @@ public:
     //  With lending, the chains to lend to q are those of this processor
     //  whose mass centres are nearest the boundary with q (none within
     //  reach of a third processor's); with D the distance from the
-    //  boundary of the first mass centre not lent, all within D are lent,
-    //  and q advances them, so the boundary between what the two advance
-    //  has moved D into this side: the chains sent are those within
-    //  reach + D of it, and q sends those within reach - D. A chain lent
-    //  beyond reach of the chains advanced here is left out of the chain
-    //  core (keptOwned(), asideOwned()), and firstGhost counts the owned
-    //  chains before that.
+    //  boundary of the first mass centre beyond those lent, q advances
+    //  chains up to D into this side: the chains sent are those within
+    //  reach + D of it. With Dg the distance of the nearest mass centre of
+    //  a chain advanced here (D, or a chain nearer that was not lent, near
+    //  a third processor), q sends those within reach - Dg. A chain lent
+    //  beyond reach of the chains advanced here (Dg) is left out of the
+    //  chain core (keptOwned(), asideOwned()), and firstGhost counts the
+    //  owned chains before that.
     label exchange
     (
         const std::vector<chainCore::Chain>& owned,
