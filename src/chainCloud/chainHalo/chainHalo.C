@@ -284,13 +284,14 @@ Foam::label Foam::chainHalo::exchange
     // 0. the chains lent to each neighbour (balance()): those whose mass
     //    centres lie nearest the boundary, up to 16 reaches deep, none
     //    within reach of a third processor (it holds them as ghosts of
-    //    this one, refreshed from here) nor lent twice. D: the depth lent,
-    //    the distance of the first mass centre beyond those lent; Dg: the
-    //    distance of the nearest mass centre of a chain advanced here (D,
-    //    or nearer, a chain near a third processor that is not lent), the
-    //    neighbour's ghosts' reach shortened by it (the chains it advances
-    //    cannot meet ours nearer): as those of the lent chains within Dg
-    //    that could meet no chain advanced here
+    //    this one, refreshed from here) nor lent twice. D: the depth lent
+    //    (the distance of the first mass centre beyond those lent), by
+    //    which the chains sent reach farther. Dg: the distance of the
+    //    nearest mass centre of a chain still advanced here (D, or nearer
+    //    a chain near a third processor, not lent), by which the
+    //    neighbour's ghosts' reach is shortened (the chains it advances
+    //    cannot meet ours nearer), and short of which a lent chain is set
+    //    aside
     scalarList dOut(procs_.size(), scalar(0)), dIn(procs_.size(), scalar(0));
     scalarList dGhost(procs_.size(), scalar(0));
     List<char> isLent(label(owned.size()), char(0));
