@@ -152,6 +152,58 @@ std::vector<Chain> settledBed
     return settle.chains();
 }
 
+// A system holding the bed, its walls and contact memory (the whole bed,
+// or one side of the split one)
+std::unique_ptr<ChainSystem> bedSystem
+(
+    const SystemParameters& p, double W, const std::vector<Chain>& bed,
+    const ChainSystem::ContactMemory& memory
+)
+{
+    std::unique_ptr<ChainSystem> sys(new ChainSystem(p));
+    addWalls(*sys, W);
+    for (const Chain& c : bed) sys->addChain(c);
+    sys->setContactMemory(memory);
+    return sys;
+}
+
+// The bed cut at x = 0: each chain's key and which side owns it
+void cutAtZero
+(
+    const std::vector<Chain>& bed, std::vector<long>& key, std::vector<char> owned[2]
+)
+{
+    key.resize(bed.size());
+    for (int q = 0; q < 2; ++q) owned[q].clear();
+    for (size_t k = 0; k < bed.size(); ++k)
+    {
+        key[k] = long(k);
+        const int side = bed[k].massCentre().x() < 0 ? 0 : 1;
+        for (int q = 0; q < 2; ++q) owned[q].push_back(q == side);
+    }
+}
+
+// Each ghost of me as its owner left it (the halo's refresh), both sides
+// having finished the last step
+void refreshGhosts
+(
+    ChainSystem& me, const ChainSystem& other, const std::vector<char>& owned,
+    Barrier& barrier
+)
+{
+    std::vector<Chain> ghosts;
+    for (size_t c = 0; c < owned.size(); ++c)
+    {
+        if (!owned[c]) ghosts.push_back(other.chains()[c]);
+    }
+    barrier.wait();
+    size_t g = 0;
+    for (size_t c = 0; c < owned.size(); ++c)
+    {
+        if (!owned[c]) me.setChain(int(c), ghosts[g++]);
+    }
+}
+
 } // End namespace
 
 
@@ -169,33 +221,21 @@ TEST(SplitPile, RestsAsTheWholeBedWithContactsResolvedOnce)
 
     // the reference: the same bed in one system, with the settled bed's
     // contact memory (warm starts), as each side below
-    ChainSystem whole(p);
-    addWalls(whole, W);
-    for (const Chain& c : bed) whole.addChain(c);
-    whole.setContactMemory(memory);
+    std::unique_ptr<ChainSystem> wholeBed = bedSystem(p, W, bed, memory);
+    ChainSystem& whole = *wholeBed;
 
     // the two sides: side 0 owns the chains whose mass centre has x < 0
     TwoSides t;
-    std::vector<long> key(n);
+    std::vector<long> key;
     std::vector<char> owned[2], shared(n, 1);
-    int nOwned[2] = {0, 0};
-    for (size_t k = 0; k < n; ++k)
-    {
-        key[k] = long(k);
-        const int side = bed[k].massCentre().x() < 0 ? 0 : 1;
-        ++nOwned[side];
-        for (int q = 0; q < 2; ++q) owned[q].push_back(q == side);
-    }
-    ASSERT_GT(nOwned[0], 10);
-    ASSERT_GT(nOwned[1], 10);
+    cutAtZero(bed, key, owned);
+    ASSERT_GT(std::count(owned[0].begin(), owned[0].end(), 1), 10);
+    ASSERT_GT(std::count(owned[1].begin(), owned[1].end(), 1), 10);
     std::unique_ptr<ChainSystem> side[2];
     std::unique_ptr<ThreadExchange> ex[2];
     for (int q = 0; q < 2; ++q)
     {
-        side[q].reset(new ChainSystem(p));
-        addWalls(*side[q], W);
-        for (const Chain& c : bed) side[q]->addChain(c);
-        side[q]->setContactMemory(memory);
+        side[q] = bedSystem(p, W, bed, memory);
         ex[q].reset(new ThreadExchange(t, q, key, nDofs));
         side[q]->setExchange(ex[q].get(), key, owned[q], shared);
         EXPECT_TRUE(side[q]->exchanging());
@@ -218,20 +258,8 @@ TEST(SplitPile, RestsAsTheWholeBedWithContactsResolvedOnce)
         const ChainSystem& other = *side[1 - q];
         for (int k = 0; k < steps; ++k)
         {
-            // each ghost starts the step as its owner left it (the halo's
-            // refresh), both sides having finished the last one
             t.barrier.wait();
-            std::vector<Chain> ghosts;
-            for (size_t c = 0; c < n; ++c)
-            {
-                if (!owned[q][c]) ghosts.push_back(other.chains()[c]);
-            }
-            t.barrier.wait();
-            size_t g = 0;
-            for (size_t c = 0; c < n; ++c)
-            {
-                if (!owned[q][c]) me.setChain(int(c), ghosts[g++]);
-            }
+            refreshGhosts(me, other, owned[q], t.barrier);
             me.step(h);
             double ke = 0;
             for (size_t c = 0; c < n; ++c)
@@ -351,14 +379,12 @@ TEST(SplitPile, ExchangeInHalvesGivesTheSameBedToTheBit)
     const std::vector<Chain> bed = settledBed(p, W, s, 6, 5, 0.1, memory);
     const size_t n = bed.size();
     const int nDofs = bed[0].nDofs();
-    std::vector<long> key(n);
+    std::vector<long> key;
     std::vector<char> owned[2], shared(n, 0);
+    cutAtZero(bed, key, owned);
     for (size_t k = 0; k < n; ++k)
     {
-        key[k] = long(k);
-        const double x = bed[k].massCentre().x();
-        for (int q = 0; q < 2; ++q) owned[q].push_back(q == (x < 0 ? 0 : 1));
-        shared[k] = std::abs(x) < 0.012;    // a chain's length of the cut
+        shared[k] = std::abs(bed[k].massCentre().x()) < 0.012;    // a chain's length of the cut
     }
 
     auto split = [&](bool halves, long& polls, long& begun)
@@ -368,10 +394,7 @@ TEST(SplitPile, ExchangeInHalvesGivesTheSameBedToTheBit)
         std::unique_ptr<ThreadExchange> ex[2];
         for (int q = 0; q < 2; ++q)
         {
-            side[q].reset(new ChainSystem(p));
-            addWalls(*side[q], W);
-            for (const Chain& c : bed) side[q]->addChain(c);
-            side[q]->setContactMemory(memory);
+            side[q] = bedSystem(p, W, bed, memory);
             if (halves) ex[q].reset(new HalvesExchange(t, q, key, nDofs));
             else ex[q].reset(new ThreadExchange(t, q, key, nDofs));
             side[q]->setExchange(ex[q].get(), key, owned[q], shared);
@@ -383,17 +406,7 @@ TEST(SplitPile, ExchangeInHalvesGivesTheSameBedToTheBit)
             for (int k = 0; k < 100; ++k)
             {
                 t.barrier.wait();
-                std::vector<Chain> ghosts;
-                for (size_t c = 0; c < n; ++c)
-                {
-                    if (!owned[q][c]) ghosts.push_back(other.chains()[c]);
-                }
-                t.barrier.wait();
-                size_t g = 0;
-                for (size_t c = 0; c < n; ++c)
-                {
-                    if (!owned[q][c]) me.setChain(int(c), ghosts[g++]);
-                }
+                refreshGhosts(me, other, owned[q], t.barrier);
                 me.step(1e-4);
             }
         };
@@ -458,28 +471,18 @@ HandOver handOver()
     const size_t n = bed.size();
     const int nDofs = bed[0].nDofs();
 
-    ChainSystem whole(p);
-    addWalls(whole, W);
-    for (const Chain& c : bed) whole.addChain(c);
-    whole.setContactMemory(memory);
+    std::unique_ptr<ChainSystem> wholeBed = bedSystem(p, W, bed, memory);
+    ChainSystem& whole = *wholeBed;
 
     TwoSides t;
-    std::vector<long> key(n);
+    std::vector<long> key;
     std::vector<char> owned[2], shared(n, 1);
-    for (size_t k = 0; k < n; ++k)
-    {
-        key[k] = long(k);
-        const int side = bed[k].massCentre().x() < 0 ? 0 : 1;
-        for (int q = 0; q < 2; ++q) owned[q].push_back(q == side);
-    }
+    cutAtZero(bed, key, owned);
     std::unique_ptr<ChainSystem> side[2];
     std::unique_ptr<ThreadExchange> ex[2];
     for (int q = 0; q < 2; ++q)
     {
-        side[q].reset(new ChainSystem(p));
-        addWalls(*side[q], W);
-        for (const Chain& c : bed) side[q]->addChain(c);
-        side[q]->setContactMemory(memory);
+        side[q] = bedSystem(p, W, bed, memory);
         ex[q].reset(new ThreadExchange(t, q, key, nDofs));
         side[q]->setExchange(ex[q].get(), key, owned[q], shared);
     }
@@ -523,17 +526,7 @@ HandOver handOver()
                 me.setExchange(ex[q].get(), key, owned[q], shared);
                 me.mergeContactMemory(theirs);
             }
-            std::vector<Chain> ghosts;
-            for (size_t c = 0; c < n; ++c)
-            {
-                if (!owned[q][c]) ghosts.push_back(other.chains()[c]);
-            }
-            t.barrier.wait();
-            size_t g = 0;
-            for (size_t c = 0; c < n; ++c)
-            {
-                if (!owned[q][c]) me.setChain(int(c), ghosts[g++]);
-            }
+            refreshGhosts(me, other, owned[q], t.barrier);
             me.step(h);
             sweeps[q] += me.statistics().iterations;
             double e = 0;
