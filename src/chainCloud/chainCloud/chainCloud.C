@@ -962,6 +962,13 @@ void Foam::chainCloud::writeContactMemory() const
         d.add("lendNeighbours", halo_->neighbours());
         d.add("lend", halo_->lend());
     }
+    if (halo_.valid())
+    {
+        // the neighbours' chains held here, whose contacts' memory the
+        // next step hands over (sharedMemory: a restart hands over the same)
+        d.add("ghostsFromNeighbours", halo_->neighbours());
+        d.add("ghostsFrom", ghostsFrom_);
+    }
     const std::pair<const char*, const std::vector<std::pair<uint64_t, Vec3>>*> parts[3] =
     {
         {"speculative", &m.speculative}, {"impact", &m.impact},
@@ -1045,15 +1052,30 @@ void Foam::chainCloud::readContactMemory()
     systemIds_ = ids;
     if (halo_.valid())
     {
-        // the chains of the neighbours held here then (the file does not
-        // say whose: every one's; what a neighbour does not hold it leaves)
-        DynamicList<label> others;
-        for (const label id : ids)
-        {
-            if (!here.found(id)) others.append(id);
-        }
+        // the chains of each neighbour held here then, as written; from a
+        // file without them, all that were not this processor's for every
+        // neighbour (what a neighbour does not hold it leaves)
         ghostsFrom_.setSize(halo_->nNeighbours());
-        for (labelList& l : ghostsFrom_) l = others;
+        if (d.found("ghostsFrom"))
+        {
+            const labelList procs(d.get<labelList>("ghostsFromNeighbours"));
+            const List<labelList> from(d.get<List<labelList>>("ghostsFrom"));
+            for (labelList& l : ghostsFrom_) l.clear();
+            forAll(procs, i)
+            {
+                const label q = halo_->neighbours().find(procs[i]);
+                if (q >= 0 && i < from.size()) ghostsFrom_[q] = from[i];
+            }
+        }
+        else
+        {
+            DynamicList<label> others;
+            for (const label id : ids)
+            {
+                if (!here.found(id)) others.append(id);
+            }
+            for (labelList& l : ghostsFrom_) l = others;
+        }
     }
 }
 
