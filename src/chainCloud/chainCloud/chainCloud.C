@@ -36,6 +36,25 @@ namespace
 {
     Vec3 toVec3(const Foam::vector& v) { return Vec3(v.x(), v.y(), v.z()); }
     Foam::vector toVector(const Vec3& v) { return Foam::vector(v.x(), v.y(), v.z()); }
+
+    // The chain core's number of each chain's first segment (the contact
+    // memory's keys number the segments of all chains in order), and the
+    // total last
+    std::vector<uint64_t> firstSegments(const std::vector<Chain>& chains)
+    {
+        std::vector<uint64_t> first(chains.size() + 1, 0);
+        for (size_t c = 0; c < chains.size(); ++c)
+        {
+            first[c + 1] = first[c] + uint64_t(chains[c].nSegments());
+        }
+        return first;
+    }
+
+    // A memory entry handed over (chainCloud::sharedMemory): kind (0
+    // speculative, 1 impact, 2 history), chain id and segment of a, chain
+    // id and segment of b (-1 - the wall's index for a wall), feature,
+    // value
+    constexpr Foam::label memoryEntrySize = 9;
 }
 
 
@@ -1417,43 +1436,34 @@ Foam::List<Foam::scalarList> Foam::chainCloud::sharedMemory
     // lent to it, and its chains held here in the last step, lent here or
     // not: it holds them still), by id, and the chain core's memory
     // entries (in the numbering of the last step: systemIds_) that name
-    // one of them, as (kind, id a, segment, id b or -1 - wall, segment,
-    // feature, value). (A neighbour from the 31st on shares bit 30 with
-    // the others there: they get more than they hold, which they leave.)
-    const labelList& procs = halo_->neighbours();
-    const label nq = procs.size();
-    Map<label> mask(4*ids.size());
-    auto mark = [&](const label id, const label q)
+    // one of them (memoryEntrySize numbers each)
+    const std::vector<Chain>& old = system_.chains();
+    const label nq = halo_->nNeighbours();
+    Map<label> oldIndex(2*systemIds_.size());
+    forAll(systemIds_, c) oldIndex.insert(systemIds_[c], c);
+    // marked[q][c]: old chain c is one of q's chains here
+    List<List<char>> marked(nq, List<char>(label(old.size()), char(0)));
+    for (label q = 0; q < nq; ++q)
     {
-        auto it = mask.find(id);
-        if (it.found()) it.val() |= label(1) << min(q, label(30));
-        else mask.insert(id, label(1) << min(q, label(30)));
-    };
-    forAll(procs, q)
-    {
-        for (const label k : halo_->sent()[q]) mark(ids[k], q);
-        for (const label k : halo_->pairedIn()[q]) mark(ids[k], q);
-        for (const label k : halo_->lentOut()[q]) mark(ownedIds_[k], q);
+        auto mark = [&](const label id)
+        {
+            const auto it = oldIndex.cfind(id);
+            if (it.found() && it.val() < marked[q].size()) marked[q][it.val()] = 1;
+        };
+        for (const label k : halo_->sent()[q]) mark(ids[k]);
+        for (const label k : halo_->pairedIn()[q]) mark(ids[k]);
+        for (const label k : halo_->lentOut()[q]) mark(ownedIds_[k]);
         if (q < ghostsFrom_.size())
         {
-            for (const label id : ghostsFrom_[q]) mark(id, q);
+            for (const label id : ghostsFrom_[q]) mark(id);
         }
     }
-    const std::vector<Chain>& old = system_.chains();
-    labelList oldMask(old.size(), 0);
-    std::vector<uint64_t> first(old.size() + 1, 0);
-    std::vector<label> chainOf;
-    forAll(oldMask, c)
-    {
-        if (c < systemIds_.size())
-        {
-            const auto it = mask.cfind(systemIds_[c]);
-            if (it.found()) oldMask[c] = it.val();
-        }
-        first[c + 1] = first[c] + uint64_t(old[c].nSegments());
-        for (int s = 0; s < old[c].nSegments(); ++s) chainOf.push_back(c);
-    }
+    const std::vector<uint64_t> first = firstSegments(old);
     const uint64_t nSeg = first.back();
+    auto chainOf = [&](const uint64_t s)
+    {
+        return label(std::upper_bound(first.begin(), first.end(), s) - first.begin() - 1);
+    };
     List<DynamicList<scalar>> out(nq);
     const ChainSystem::ContactMemory m = system_.contactMemory();
     const std::vector<std::pair<uint64_t, Vec3>>* parts[3] =
@@ -1465,11 +1475,9 @@ Foam::List<Foam::scalarList> Foam::chainCloud::sharedMemory
             uint64_t a, b;
             int feature, shift;
             if (!system_.decodeContactKey(e.first, a, b, feature, shift) || shift != 0) continue;
-            const label ca = chainOf[a];
-            const label cb = (b < nSeg) ? chainOf[b] : -1;
-            const label bits = oldMask[ca] | (cb >= 0 ? oldMask[cb] : label(0));
-            if (!bits) continue;
-            const scalar entry[9] =
+            const label ca = chainOf(a);
+            const label cb = (b < nSeg) ? chainOf(b) : -1;
+            const scalar entry[memoryEntrySize] =
             {
                 scalar(kind), scalar(systemIds_[ca]), scalar(a - first[ca]),
                 (cb >= 0) ? scalar(systemIds_[cb]) : scalar(-1 - label(b - nSeg)),
@@ -1478,7 +1486,7 @@ Foam::List<Foam::scalarList> Foam::chainCloud::sharedMemory
             };
             for (label q = 0; q < nq; ++q)
             {
-                if (!(bits & (label(1) << min(q, label(30))))) continue;
+                if (!marked[q][ca] && !(cb >= 0 && marked[q][cb])) continue;
                 for (const scalar x : entry) out[q].append(x);
             }
         }
@@ -1508,8 +1516,7 @@ void Foam::chainCloud::mergeSharedMemory(const List<scalarList>& out)
     const std::vector<Chain>& chains = system_.chains();
     Map<label> at(2*systemIds_.size());
     forAll(systemIds_, k) at.insert(systemIds_[k], k);
-    std::vector<uint64_t> first(chains.size() + 1, 0);
-    for (size_t c = 0; c < chains.size(); ++c) first[c + 1] = first[c] + uint64_t(chains[c].nSegments());
+    const std::vector<uint64_t> first = firstSegments(chains);
     const uint64_t nSeg = first.back();
     ChainSystem::ContactMemory m;
     std::vector<std::pair<uint64_t, Vec3>>* parts[3] =
@@ -1519,10 +1526,11 @@ void Foam::chainCloud::mergeSharedMemory(const List<scalarList>& out)
         UIPstream is(procs[q], bufs);
         scalarList in;
         is >> in;
-        for (label i = 0; i + 8 < in.size(); i += 9)
+        for (label i = 0; i + memoryEntrySize <= in.size(); i += memoryEntrySize)
         {
+            const int kind = int(in[i]);
             const auto ia = at.cfind(label(in[i + 1]));
-            if (!ia.found()) continue;
+            if (kind < 0 || kind > 2 || !ia.found()) continue;
             const label ca = ia.val();
             const int sa = int(in[i + 2]);
             const label idB = label(in[i + 3]);
@@ -1554,8 +1562,6 @@ void Foam::chainCloud::mergeSharedMemory(const List<scalarList>& out)
                 }
                 else if (b == a) continue;
             }
-            const int kind = int(in[i]);
-            if (kind < 0 || kind > 2) continue;
             parts[kind]->push_back({ChainSystem::contactKey(a, b, feature, 0), v});
         }
     }
