@@ -719,9 +719,18 @@ void ChainSystem::narrowPhase
 {
     narrowPhaseUnsorted(maxGap, out, grow, wallHalf);
     // Contacts ordered by height against gravity: the solver sweeps them
-    // up and down in memory order, and support propagates through a stack
+    // up and down in memory order, and support propagates through a stack.
+    // The heights in bands of half the thinnest diameter, and within a
+    // band along a horizontal axis: a layer of a bed is swept from one
+    // side to the other, its contacts' chains next to each other (in a
+    // layer ordered by exact heights, which differ by round-off, the
+    // sweep jumped across the whole bed from one contact to the next).
+    // Bands and the axis are fixed in space, the same on every processor
     const Vec3 up = p_.gravity.norm() > 0 ? Vec3(-p_.gravity.normalized()) : Vec3::UnitY();
-    // by a radix sort of the heights' bits, taken to an unsigned order
+    const Vec3 across =
+        (std::abs(up.x()) < 0.9 ? Vec3(Vec3::UnitX() - up.x()*up) : Vec3(Vec3::UnitZ() - up.z()*up)).normalized();
+    const double band = 0.5*minDiameter_;
+    // by radix sorts of the positions' bits, taken to an unsigned order
     // (O(n): a comparison sort was a tenth of a dense impulse step at
     // 1,000 chains, and grew with log n)
     const size_t n = out.size();
@@ -729,36 +738,57 @@ void ChainSystem::narrowPhase
     auto& t = heightScratch2_;
     h.resize(n);
     t.resize(n);
-    for (size_t k = 0; k < n; ++k)
+    auto ordered = [](double x)
     {
-        const double y = out[k].pA.dot(up) + 0.0;       // -0 is +0
+        x += 0.0;                                       // -0 is +0
         uint64_t b;
-        std::memcpy(&b, &y, sizeof b);
-        b = (b >> 63) ? ~b : (b | (uint64_t(1) << 63));
-        h[k] = {b, uint32_t(k)};
-    }
+        std::memcpy(&b, &x, sizeof b);
+        return (b >> 63) ? ~b : (b | (uint64_t(1) << 63));
+    };
     // stable passes of 11 bits, the least significant first; a pass whose
     // digit is the same for all (the exponent's, in a bed) is skipped
     std::vector<size_t>& count = radixCount_;
-    constexpr uint64_t mask = 0x7FF;
-    for (int shift = 0; shift < 64; shift += 11)
+    auto radix = [&]()
     {
-        count.assign(mask + 2, 0);
-        for (const auto& e : h) ++count[((e.first >> shift) & mask) + 1];
-        bool one = false;
-        for (size_t d = 1; d <= mask + 1; ++d) one = one || count[d] == n;
-        if (one) continue;
-        for (size_t d = 1; d <= mask + 1; ++d) count[d] += count[d - 1];
-        for (const auto& e : h) t[count[(e.first >> shift) & mask]++] = e;
-        h.swap(t);
+        constexpr uint64_t mask = 0x7FF;
+        for (int shift = 0; shift < 64; shift += 11)
+        {
+            count.assign(mask + 2, 0);
+            for (const auto& e : h) ++count[((e.first >> shift) & mask) + 1];
+            bool one = false;
+            for (size_t d = 1; d <= mask + 1; ++d) one = one || count[d] == n;
+            if (one) continue;
+            for (size_t d = 1; d <= mask + 1; ++d) count[d] += count[d - 1];
+            for (const auto& e : h) t[count[(e.first >> shift) & mask]++] = e;
+            h.swap(t);
+        }
+    };
+    // along the axis, then (stable) by band: bands, each along the axis
+    auto& along = alongScratch_;
+    along.resize(n);
+    for (size_t k = 0; k < n; ++k)
+    {
+        along[k] = ordered(out[k].pA.dot(across));
+        h[k] = {along[k], uint32_t(k)};
     }
-    // equal heights (a fibre lying on a floor) in the order of their keys,
-    // not of the broad phase's cells, which depend on all the chains: a
-    // cluster is then resolved alike whatever else the system holds
+    radix();
+    for (auto& e : h)
+    {
+        e.first = ordered(std::floor(out[e.second].pA.dot(up)/band));
+    }
+    radix();
+    // the same band and place (a symmetric pile) in the order of their
+    // keys, not of the broad phase's cells, which depend on all the
+    // chains: a cluster is then resolved alike whatever else the system
+    // holds
+    auto same = [&](const std::pair<uint64_t, uint32_t>& a, const std::pair<uint64_t, uint32_t>& b)
+    {
+        return a.first == b.first && along[a.second] == along[b.second];
+    };
     for (size_t i = 0; i < n;)
     {
         size_t j = i + 1;
-        while (j < n && h[j].first == h[i].first) ++j;
+        while (j < n && same(h[j], h[i])) ++j;
         if (j - i > 1)
         {
             std::sort

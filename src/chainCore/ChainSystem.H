@@ -640,6 +640,7 @@ private:
     mutable std::vector<Contact> sortScratch_;
     std::vector<char> chainMark_;                // chainsOf's marks
     mutable std::vector<std::pair<uint64_t, uint32_t>> heightScratch_, heightScratch2_;
+    mutable std::vector<uint64_t> alongScratch_;
     mutable std::vector<size_t> radixCount_;
     //- keyOrder's result: (key, contact) by key, and its scratch
     mutable std::vector<std::pair<uint64_t, uint32_t>> keyOrder_, keyScratch_;

@@ -389,6 +389,10 @@ int main(int argc, char** argv)
             const bool soft = model != "impulse";
             const long damped = soft ? std::max(0L, warmup - 5000) : 0;
             const double damp = std::exp(-h/std::sqrt(s.diameter/g));
+            // (at rest: below 0.01 sqrt(g d) at three checks in a row, 50
+            // steps apart; one check caught the 3D box between two of its
+            // shifts, which went on for hundreds of steps after it)
+            int quiet = 0;
             while (settleSteps < warmup)
             {
                 advance(*sys);
@@ -399,7 +403,11 @@ int main(int argc, char** argv)
                     sys->markDirty();
                     continue;
                 }
-                if (settleSteps >= 100 && settleSteps % 50 == 0 && rmsSpeed(*sys) < 0.01*vScale) break;
+                if (settleSteps >= 100 && settleSteps % 50 == 0)
+                {
+                    quiet = (rmsSpeed(*sys) < 0.01*vScale) ? quiet + 1 : 0;
+                    if (quiet == 3) break;
+                }
             }
             sys->setSolver(p.maxIterations, p.tolerance);
             if (bed)
