@@ -272,6 +272,7 @@ int main(int argc, char** argv)
         wrapIn(S, period);
     };
     long settleSteps = 0, copies = 1;
+    bool settled = false;           // at rest when the warm-up ended
     bool fromFile = false;
     if (kind == "dense")
     {
@@ -406,7 +407,7 @@ int main(int argc, char** argv)
                 if (settleSteps >= 100 && settleSteps % 50 == 0)
                 {
                     quiet = (rmsSpeed(*sys) < 0.01*vScale) ? quiet + 1 : 0;
-                    if (quiet == 3) break;
+                    if (quiet == 3) { settled = true; break; }
                 }
             }
             sys->setSolver(p.maxIterations, p.tolerance);
@@ -547,13 +548,13 @@ int main(int argc, char** argv)
         "\"seconds\": %.4f, \"segmentStepsPerSecond\": %.4e, \"nsPerSegmentStep\": %.2f, "
         "\"meanContacts\": %.1f, \"meanIterations\": %.2f, \"relaxationsPerContact\": %.2f, \"meanImpacts\": %.2f, \"kineticEnergy\": %s, "
         "\"maxOverlap\": %.3e, \"peakMemoryKB\": %ld, \"stretchSeconds\": [%s], "
-        "\"settleSteps\": %ld, \"bedFromFile\": %s, \"copies\": %ld, \"rmsSpeedBefore\": %.3e, \"rmsSpeedAfter\": %.3e}\n",
+        "\"settleSteps\": %ld, \"settled\": %s, \"bedFromFile\": %s, \"copies\": %ld, \"rmsSpeedBefore\": %.3e, \"rmsSpeedAfter\": %.3e}\n",
         kind.c_str(), model.c_str(), h, int(dim), long(sys->chains().size()), sys->nSegments(), nSteps,
         wall, segSteps/wall, 1e9*wall/segSteps, double(contacts)/(nSteps*repeats),
         double(iterations)/(nSteps*repeats), contacts > 0 ? double(relaxations)/contacts : 0.0,
         double(impacts)/(nSteps*repeats), finiteOrNull(sys->kineticEnergy()).c_str(),
         sys->statistics().maxOverlap, peakMemoryKB(), stretches.c_str(),
-        settleSteps, fromFile ? "true" : "false", copies, speedBefore, rmsSpeed(*sys)/vScale
+        settleSteps, settled ? "true" : "false", fromFile ? "true" : "false", copies, speedBefore, rmsSpeed(*sys)/vScale
     );
     delete sys;
     return 0;

@@ -30,7 +30,7 @@ for x in items:
     c = same[0]
     rounds = c['rounds'] + [r['nsPerSegmentStep']]
     if r['nsPerSegmentStep'] < c['nsPerSegmentStep']:
-        for k in ('settleSteps', 'bedFromFile'):
+        for k in ('settleSteps', 'settled', 'bedFromFile'):
             if k in c:
                 r[k] = c[k]
         core[core.index(c)] = r
@@ -112,8 +112,9 @@ md = ['# chainFoam benchmarks', '',
       'periodic along the bed; 10,000 and 100,000 chains are 10 and 100 copies side by side of the 1,000-chain bed',
       'as it came to rest, with its contact memory; 3D: 1,000 chains in a box); dilute: chains in flight at ~1 %',
       'volume fraction. rms speed: the chains\' rms speed over sqrt(g d) (d the diameter) before and after the timed',
-      'steps; a bed counts as settled below 0.01. settled in: steps the 1,000-chain bed took to get there (at most',
-      'the warm-up given; "file" when read back from the run\'s 1,000-chain case).',
+      'steps; a bed counts as settled below 0.01 at three checks in a row, 50 steps apart. settled in: steps the',
+      '1,000-chain bed took to get there ("not at rest after" the warm-up given when it did not; "file" when read',
+      'back from the run\'s 1,000-chain case).',
       'Each case times its steps three times in a row and the fastest stretch counts (this virtual machine\'s',
       'speed varies by up to 50 % from second to second); every stretch is in report.json. The 2D cases run in two',
       'rounds, the sizes in turn (the speed also changes for minutes at a time: sizes timed at different speeds',
@@ -125,7 +126,8 @@ md = ['# chainFoam benchmarks', '',
 for x in core:
     dense = x['case'] == 'dense'
     rms = f"{x['rmsSpeedBefore']:.2g}, {x['rmsSpeedAfter']:.2g}" if dense and 'rmsSpeedAfter' in x else '-'
-    settled = ('file' if x.get('bedFromFile') else str(x.get('settleSteps', '-'))) if dense else '-'
+    steps = str(x.get('settleSteps', '-'))
+    settled = ('file' if x.get('bedFromFile') else steps if x.get('settled', True) else f'not at rest after {steps}') if dense else '-'
     md.append(f"| {x['case']} | {x.get('model', 'impulse')} | {x['dim']}D | {x['chains']} | {x['segments']} | {x.get('h', 1e-4):.2g} | "
               f"{x['segmentStepsPerSecond']:.3g} | {x['nsPerSegmentStep']:.0f} | {x['segmentStepsPerSecond']*x.get('h', 1e-4):.3g} | {x['meanContacts']:.0f} | "
               f"{x['meanIterations']:.0f} | {g(x.get('meanImpacts'), '%.1f')} | {rms} | {settled} | {x.get('peakMemoryKB', 0)/1024:.0f} | {', '.join('%.0f' % r for r in x['rounds'])} |")
