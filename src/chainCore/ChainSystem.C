@@ -745,19 +745,21 @@ void ChainSystem::narrowPhase
         std::memcpy(&b, &x, sizeof b);
         return (b >> 63) ? ~b : (b | (uint64_t(1) << 63));
     };
-    // stable passes of 11 bits, the least significant first; a pass whose
-    // digit is the same for all (the exponent's, in a bed) is skipped
+    // stable passes of 11 bits, the least significant first; a digit the
+    // same for all (the exponent's in a bed, most of a band's) is found by
+    // one pass over the keys and skipped without counting
     std::vector<size_t>& count = radixCount_;
     auto radix = [&]()
     {
+        if (n == 0) return;
         constexpr uint64_t mask = 0x7FF;
+        uint64_t differ = 0;
+        for (const auto& e : h) differ |= e.first ^ h[0].first;
         for (int shift = 0; shift < 64; shift += 11)
         {
+            if (((differ >> shift) & mask) == 0) continue;
             count.assign(mask + 2, 0);
             for (const auto& e : h) ++count[((e.first >> shift) & mask) + 1];
-            bool one = false;
-            for (size_t d = 1; d <= mask + 1; ++d) one = one || count[d] == n;
-            if (one) continue;
             for (size_t d = 1; d <= mask + 1; ++d) count[d] += count[d - 1];
             for (const auto& e : h) t[count[(e.first >> shift) & mask]++] = e;
             h.swap(t);
