@@ -898,6 +898,33 @@ void Chain::packState(std::vector<double>& out) const
 }
 
 
+void Chain::packMotion(std::vector<double>& out) const
+{
+    put(out, xb_);
+    for (const Quat& q : q_)
+    {
+        out.push_back(q.w()); out.push_back(q.x()); out.push_back(q.y()); out.push_back(q.z());
+    }
+    out.insert(out.end(), u_.data(), u_.data() + u_.size());
+    out.insert(out.end(), a_.data(), a_.data() + a_.size());
+}
+
+
+void Chain::unpackMotion(const double*& p)
+{
+    xb_ = getVec(p);
+    for (Quat& q : q_)
+    {
+        q = Quat(p[0], p[1], p[2], p[3]);
+        p += 4;
+    }
+    std::copy(p, p + nDofs_, u_.data()); p += nDofs_;
+    std::copy(p, p + nDofs_, a_.data()); p += nDofs_;
+    updateKinematics();
+    updateMass();
+}
+
+
 void Chain::packLoads(std::vector<double>& out) const
 {
     for (const auto* L : {&Fext_, &Text_})

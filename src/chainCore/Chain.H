@@ -218,6 +218,17 @@ public:
         void packState(std::vector<double>& out) const;
         void unpackState(const double*& p);
 
+        //- Only the motion: positions, orientations, speeds and
+        //  accelerations (motionSize() numbers), for a chain of the same
+        //  structure whose loads are unchanged or sent apart (packLoads) and
+        //  whose contact forces are none (impulse model) or found anew
+        //  before they are used (spring-dashpot models: every sub-step);
+        //  unpackMotion updates the kinematics and the mass matrix and keeps
+        //  the packed accelerations
+        void packMotion(std::vector<double>& out) const;
+        void unpackMotion(const double*& p);
+        int motionSize() const { return 3 + 4*nSegments() + 2*nDofs_; }
+
         //- Only the external loads
         void packLoads(std::vector<double>& out) const;
         void unpackLoads(const double*& p);

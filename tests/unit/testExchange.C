@@ -90,6 +90,60 @@ TEST(Exchange, GhostRefreshedFromItsStateStepsLikeTheOriginal)
 }
 
 
+TEST(Exchange, GhostRefreshedFromItsMotionStepsLikeTheOriginal)
+{
+    // as above with only the motion (positions, orientations, speeds,
+    // accelerations) sent before each step, as a processor refreshes its
+    // ghosts before each sub-step: the loads stay as they came with the
+    // whole chain, and the contact forces of a spring-dashpot model are
+    // found anew in the step, so the copy, started elsewhere, steps as
+    // its original to the last bit, with the impulse model and with
+    // Hertz-Mindlin contacts on the floor
+    for (const std::string model : {"impulse", "hertzMindlin"})
+    {
+        SystemParameters p = params2D(model);
+        ChainSystem a(p), b(p);
+        a.addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
+        b.addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
+        a.addChain(movingChain(Dimension::two, 3, 7));
+        // the copy elsewhere, at rest, straight up: only the refreshes
+        // make it follow (its loads are its original's)
+        Chain ghost = movingChain(Dimension::two, 3, 7);
+        ghost.setAxes(Vec3(0.02, 0.05, 0), std::vector<Vec3>(3, Vec3::UnitY()));
+        ghost.setSpeeds(VecX::Zero(ghost.nDofs()));
+        b.addChain(ghost);
+        a.update();
+        b.update();
+        EXPECT_FALSE(sameState(a.chains()[0], b.chains()[0]));
+        const double h = std::min(1e-4, a.stableTimeStep());
+        const int steps = int(0.04/h);
+        long touching = 0;
+        int differ = 0;
+        for (int k = 0; k < steps; ++k)
+        {
+            std::vector<double> s;
+            a.chains()[0].packMotion(s);
+            ASSERT_EQ(int(s.size()), b.chains()[0].motionSize());
+            const double* q = s.data();
+            b.chains()[0].unpackMotion(q);
+            ASSERT_EQ(q, s.data() + s.size()) << "unpackMotion reads what packMotion wrote";
+            a.step(h);
+            b.step(h);
+            touching += a.statistics().nContacts;
+            // every step from a refresh as the original's (the first from
+            // the copy's own accelerations, had they not come)
+            if (!sameState(a.chains()[0], b.chains()[0])) ++differ;
+        }
+        EXPECT_GT(touching, 0) << model << ": the chain reached the floor";
+        EXPECT_EQ(differ, 0) << model << ": steps of " << steps << " that differ";
+        std::vector<double> motion, state;
+        a.chains()[0].packMotion(motion);
+        a.chains()[0].packState(state);
+        EXPECT_LT(motion.size(), state.size()) << "the motion is a part of the state";
+    }
+}
+
+
 TEST(Exchange, ReplacedChainsKeepTheirContactMemory)
 {
     // A rod sticks on an incline (tan 15 deg < mu = 0.5), held by the

@@ -557,36 +557,45 @@ Foam::List<Foam::List<Foam::scalarList>> Foam::chainHalo::returnLent
 
 void Foam::chainHalo::refresh(ChainSystem& sys, const part what) const
 {
+    // the sizes are known to both sides (the copies have their owners'
+    // structure): the messages go straight, without PstreamBuffers' round
+    // of sizes and its streams (the state before every sub-step was a
+    // 68 kB stream with the loads and contact forces, which a ghost's
+    // sub-step sets anew or does not change: 2.4 times the motion alone)
     std::vector<Chain>& chains = sys.chains();
-    PstreamBuffers bufs(Pstream::commsTypes::nonBlocking);
+    refreshOut_.setSize(procs_.size());
+    refreshIn_.setSize(procs_.size());
+    auto held = [&](const label k) -> Chain&
+    {
+        return (k >= 0) ? chains[k] : aside_[size_t(-1 - k)];
+    };
     forAll(procs_, q)
     {
-        std::vector<double> data;
+        std::vector<double>& o = refreshOut_[q];
+        o.clear();
+        size_t n = 0;
         if (what == part::state)
         {
-            for (const label k : stateOut_[q]) chains[k].packState(data);
+            for (const label k : stateOut_[q]) chains[k].packMotion(o);
+            for (const label k : stateIn_[q]) n += size_t(held(k).motionSize());
         }
         else
         {
-            for (const label k : send_[q]) chains[k].packLoads(data);
+            for (const label k : send_[q]) chains[k].packLoads(o);
+            for (label k = 0; k < recvCount_[q]; ++k)
+            {
+                n += size_t(6*chains[recvStart_[q] + k].nSegments());
+            }
         }
-        UOPstream os(procs_[q], bufs);
-        os << scalarList(UList<scalar>(data.data(), label(data.size())));
+        refreshIn_[q].resize(n);
     }
-    bufs.finishedSends();
+    transfer(refreshOut_, refreshIn_);
     forAll(procs_, q)
     {
-        UIPstream is(procs_[q], bufs);
-        scalarList data;
-        is >> data;
-        const double* p = data.cdata();
+        const double* p = refreshIn_[q].data();
         if (what == part::state)
         {
-            for (const label k : stateIn_[q])
-            {
-                Chain& c = (k >= 0) ? chains[k] : aside_[size_t(-1 - k)];
-                c.unpackState(p);
-            }
+            for (const label k : stateIn_[q]) held(k).unpackMotion(p);
         }
         else
         {

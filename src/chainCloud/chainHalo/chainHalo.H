@@ -31,9 +31,11 @@ Description
     When: exchange() once per carrier step sends the whole chains (the
     chain core's pack: structure, state, accelerations, loads) and returns
     the ghosts; refresh() before each chain-core step sends again only the
-    state of the same chains (and once the owners' loads for the step are
-    set, those), so each ghost starts every step from its owner's state and
-    loads, bit for bit. Between refreshes each processor advances
+    motion of the same chains (positions, orientations, speeds and
+    accelerations: the loads change only where the owners set them for the
+    step, and then go too; the contact forces of a spring-dashpot model are
+    found anew in the sub-step), so each ghost starts every step from its
+    owner's state and loads, bit for bit. Between refreshes each processor advances
     its ghosts with its own contacts; their results are discarded.
 
     Lending (balance(), chainDynamics lendChains): the processors compare
@@ -138,6 +140,8 @@ class chainHalo
         //  buffers kept with their capacity
         std::vector<std::vector<std::pair<label, size_t>>> sentTo_;
         List<std::vector<double>> out_, recv_, back_;
+        //- refresh()'s messages, kept with their capacity
+        mutable List<std::vector<double>> refreshOut_, refreshIn_;
         //- Every chain sent has one copy at most (on every processor): one
         //  round of messages does, each side's change to the other
         bool singleRound_ = false;
@@ -361,7 +365,7 @@ public:
 
     enum class part { state, loads };
 
-    //- Send the state (or only the external loads) of the same chains and
+    //- Send the motion (or only the external loads) of the same chains and
     //  overwrite the ghosts' with their owners'. The state goes from the
     //  processor that advances a chain (a lent chain's borrower) to those
     //  that hold it as a ghost; the loads (the gas's, sampled in the
