@@ -238,20 +238,24 @@ void ChainSystem::setContactMemory(const ContactMemory& m)
 }
 
 
-void ChainSystem::mergeContactMemory(const ContactMemory& m)
+size_t ChainSystem::mergeContactMemory(const ContactMemory& m)
 {
     // (a key inserted twice keeps its first value: the own one)
-    auto merge = [](KeyCache& c, const std::vector<std::pair<uint64_t, Vec3>>& extra)
+    size_t taken = 0;
+    auto merge = [&](KeyCache& c, const std::vector<std::pair<uint64_t, Vec3>>& extra)
     {
         if (extra.empty()) return;
+        const size_t before = c.size();
         std::vector<KeyCache::Entry> all(c.begin(), c.end());
         all.insert(all.end(), extra.begin(), extra.end());
         c = KeyCache(all.begin(), all.end());
+        taken += c.size() - before;
     };
     merge(specCache_, m.speculative);
     merge(impactCache_, m.impact);
     merge(history_, m.history);
     handedOver_.assign(chains_.size(), 0);
+    return taken;
 }
 
 

@@ -158,8 +158,8 @@ public:
     //  from now on, sent by it: setExchange); its own entries stay. The
     //  chains whose owner changed then keep their contacts' memory: a
     //  contact of theirs without memory is a new one, restituted as in
-    //  serial
-    void mergeContactMemory(const ContactMemory& m);
+    //  serial. Returns the number of entries taken (those it lacked)
+    size_t mergeContactMemory(const ContactMemory& m);
 
     //- The key of a contact in the memory: global segment indices a < b
     //  (b = nSegments() + the wall's index for a wall contact), the

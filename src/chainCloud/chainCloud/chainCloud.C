@@ -1565,7 +1565,7 @@ void Foam::chainCloud::mergeSharedMemory(const List<scalarList>& out)
             parts[kind]->push_back({ChainSystem::contactKey(a, b, feature, 0), v});
         }
     }
-    system_.mergeContactMemory(m);
+    memoryTaken_ = label(system_.mergeContactMemory(m));
 }
 
 
@@ -1647,6 +1647,10 @@ void Foam::chainCloud::buildSystem
     if (halo_.valid())
     {
         memoryOut = sharedMemory(ids);
+        memorySent_ = 0;
+        for (const scalarList& o : memoryOut) memorySent_ += o.size()/memoryEntrySize;
+        memoryHeld_ = 0;
+        for (const labelList& l : ghostsFrom_) memoryHeld_ += l.size();
         // (the next step's: the chains of each neighbour held here)
         ghostsFrom_.setSize(halo_->nNeighbours());
         forAll(ghostsFrom_, q)
@@ -2044,7 +2048,12 @@ void Foam::chainCloud::info() const
             << returnReduce(contactSweeps_, maxOp<scalar>()) << nl
             << "    Build, between sub-steps [s]    = "
             << returnReduce(buildTime_, maxOp<scalar>()) << ", "
-            << returnReduce(syncTime_, maxOp<scalar>()) << nl;
+            << returnReduce(syncTime_, maxOp<scalar>()) << nl
+            << "    Contact memory sent, taken      = "
+            << returnReduce(memorySent_, sumOp<label>()) << ", "
+            << returnReduce(memoryTaken_, sumOp<label>())
+            << " (of the neighbours' chains held before: "
+            << returnReduce(memoryHeld_, sumOp<label>()) << ")" << nl;
         if (Pstream::nProcs() <= 8)
         {
             // which processor carries the load (a few processors: each)

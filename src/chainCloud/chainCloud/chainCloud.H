@@ -176,6 +176,12 @@ private:
         labelList coreOf_;
         label nCoreOwned_ = 0;
         label nGhosts_;
+        //- Parallel runs: the contact memory entries sent to the
+        //  neighbours in this step (sharedMemory), those taken from theirs
+        //  (the ones this processor lacked), and the neighbours' chains
+        //  held in the last step whose memory went with them (ghostsFrom_,
+        //  read back on a restart)
+        label memorySent_ = 0, memoryTaken_ = 0, memoryHeld_ = 0;
         //- The owned chains' ids in the order of buildSystem's parcels
         labelList ownedIds_;
 
