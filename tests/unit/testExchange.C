@@ -98,17 +98,26 @@ TEST(Exchange, GhostRefreshedFromItsMotionStepsLikeTheOriginal)
     // whole chain, and the contact forces of a spring-dashpot model are
     // found anew in the step, so the copy, started elsewhere, steps as
     // its original to the last bit, with the impulse model and with
-    // Hertz-Mindlin contacts on the floor
+    // Hertz-Mindlin contacts on the floor, in 2D and in 3D
+    for (const Dimension dim : {Dimension::two, Dimension::three})
     for (const std::string model : {"impulse", "hertzMindlin"})
     {
         SystemParameters p = params2D(model);
+        p.dim = dim;
         ChainSystem a(p), b(p);
         a.addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
         b.addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
-        a.addChain(movingChain(Dimension::two, 3, 7));
+        // the original tumbles down onto the floor, pushed sideways by
+        // its loads (movingChain's random loads could lift it in 3D)
+        Chain original = movingChain(dim, 3, 7);
+        VecX u = original.speeds();
+        u(1) = -0.5;
+        original.setSpeeds(u);
+        for (Vec3& f : original.externalForce()) f = Vec3(2e-6, 0, 0);
+        a.addChain(original);
         // the copy elsewhere, at rest, straight up: only the refreshes
         // make it follow (its loads are its original's)
-        Chain ghost = movingChain(Dimension::two, 3, 7);
+        Chain ghost = original;
         ghost.setAxes(Vec3(0.02, 0.05, 0), std::vector<Vec3>(3, Vec3::UnitY()));
         ghost.setSpeeds(VecX::Zero(ghost.nDofs()));
         b.addChain(ghost);
@@ -129,13 +138,14 @@ TEST(Exchange, GhostRefreshedFromItsMotionStepsLikeTheOriginal)
             ASSERT_EQ(q, s.data() + s.size()) << "unpackMotion reads what packMotion wrote";
             a.step(h);
             b.step(h);
-            touching += a.statistics().nContacts;
+            touching += a.statistics().nContacts + a.statistics().nImpacts;
             // every step from a refresh as the original's (the first from
             // the copy's own accelerations, had they not come)
             if (!sameState(a.chains()[0], b.chains()[0])) ++differ;
         }
-        EXPECT_GT(touching, 0) << model << ": the chain reached the floor";
-        EXPECT_EQ(differ, 0) << model << ": steps of " << steps << " that differ";
+        const std::string what = model + (dim == Dimension::two ? ", 2D" : ", 3D");
+        EXPECT_GT(touching, 0) << what << ": the chain reached the floor";
+        EXPECT_EQ(differ, 0) << what << ": steps of " << steps << " that differ";
         std::vector<double> motion, state;
         a.chains()[0].packMotion(motion);
         a.chains()[0].packState(state);
