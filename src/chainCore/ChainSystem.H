@@ -152,6 +152,18 @@ public:
         std::vector<std::pair<uint64_t, Vec3>> speculative, impact, history;
     };
     ContactMemory contactMemory() const;
+    //- The same entries, visited in place without a copy: f(kind, entry)
+    //  for kind 0 (speculative), 1 (impact), 2 (history), each kind's
+    //  entries in key order
+    template<class F>
+    void forEachContactMemory(F&& f) const
+    {
+        const KeyCache* caches[3] = {&specCache_, &impactCache_, &history_};
+        for (int kind = 0; kind < 3; ++kind)
+        {
+            for (const KeyCache::Entry& e : *caches[kind]) f(kind, e);
+        }
+    }
     void setContactMemory(const ContactMemory& m);
     //- Add the entries of m that the memory lacks (the memory of contacts
     //  that another processor resolved until now and this one resolves

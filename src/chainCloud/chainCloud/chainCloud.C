@@ -1465,16 +1465,15 @@ Foam::List<Foam::scalarList> Foam::chainCloud::sharedMemory
         return label(std::upper_bound(first.begin(), first.end(), s) - first.begin() - 1);
     };
     List<DynamicList<scalar>> out(nq);
-    const ChainSystem::ContactMemory m = system_.contactMemory();
-    const std::vector<std::pair<uint64_t, Vec3>>* parts[3] =
-        {&m.speculative, &m.impact, &m.history};
-    for (int kind = 0; kind < 3; ++kind)
-    {
-        for (const auto& e : *parts[kind])
+    // (the chain core's memory visited in place: a copy of it all each
+    // step, for the few entries near the boundaries, was most of this)
+    system_.forEachContactMemory
+    (
+        [&](const int kind, const std::pair<uint64_t, Vec3>& e)
         {
             uint64_t a, b;
             int feature, shift;
-            if (!system_.decodeContactKey(e.first, a, b, feature, shift) || shift != 0) continue;
+            if (!system_.decodeContactKey(e.first, a, b, feature, shift) || shift != 0) return;
             const label ca = chainOf(a);
             const label cb = (b < nSeg) ? chainOf(b) : -1;
             const scalar entry[memoryEntrySize] =
@@ -1490,7 +1489,7 @@ Foam::List<Foam::scalarList> Foam::chainCloud::sharedMemory
                 for (const scalar x : entry) out[q].append(x);
             }
         }
-    }
+    );
     List<scalarList> result(nq);
     forAll(out, q) result[q].transfer(out[q]);
     return result;
