@@ -884,14 +884,10 @@ Chain Chain::unpack(const double*& p)
 
 void Chain::packState(std::vector<double>& out) const
 {
-    put(out, xb_);
-    for (const Quat& q : q_)
-    {
-        out.push_back(q.w()); out.push_back(q.x()); out.push_back(q.y()); out.push_back(q.z());
-    }
-    out.insert(out.end(), u_.data(), u_.data() + u_.size());
-    out.insert(out.end(), a_.data(), a_.data() + a_.size());
-    for (const auto* L : {&Fext_, &Text_, &Fcon_, &Tcon_})
+    // the motion, the loads, the contact forces
+    packMotion(out);
+    packLoads(out);
+    for (const auto* L : {&Fcon_, &Tcon_})
     {
         for (const Vec3& v : *L) put(out, v);
     }
@@ -910,7 +906,7 @@ void Chain::packMotion(std::vector<double>& out) const
 }
 
 
-void Chain::unpackMotion(const double*& p)
+void Chain::readMotion(const double*& p)
 {
     xb_ = getVec(p);
     for (Quat& q : q_)
@@ -920,6 +916,12 @@ void Chain::unpackMotion(const double*& p)
     }
     std::copy(p, p + nDofs_, u_.data()); p += nDofs_;
     std::copy(p, p + nDofs_, a_.data()); p += nDofs_;
+}
+
+
+void Chain::unpackMotion(const double*& p)
+{
+    readMotion(p);
     updateKinematics();
     updateMass();
 }
@@ -945,15 +947,10 @@ void Chain::unpackLoads(const double*& p)
 
 void Chain::unpackState(const double*& p)
 {
-    xb_ = getVec(p);
-    for (Quat& q : q_)
-    {
-        q = Quat(p[0], p[1], p[2], p[3]);
-        p += 4;
-    }
-    std::copy(p, p + nDofs_, u_.data()); p += nDofs_;
-    std::copy(p, p + nDofs_, a_.data()); p += nDofs_;
-    for (auto* L : {&Fext_, &Text_, &Fcon_, &Tcon_})
+    // as packState wrote it
+    readMotion(p);
+    unpackLoads(p);
+    for (auto* L : {&Fcon_, &Tcon_})
     {
         for (Vec3& v : *L) v = getVec(p);
     }

@@ -237,6 +237,8 @@ public:
 private:
 
     void updateKinematics();
+    //- unpackMotion's numbers, without the updates
+    void readMotion(const double*& p);
     Vec3 v0() const;
     void resize();
     //- First column of segment j's angular velocity in u

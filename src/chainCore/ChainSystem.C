@@ -219,13 +219,11 @@ void ChainSystem::clearContactMemory()
 ChainSystem::ContactMemory ChainSystem::contactMemory() const
 {
     ContactMemory m;
-    auto dump = [](const KeyCache& c, std::vector<std::pair<uint64_t, Vec3>>& out)
-    {
-        out.assign(c.begin(), c.end());     // sorted by key
-    };
-    dump(specCache_, m.speculative);
-    dump(impactCache_, m.impact);
-    dump(history_, m.history);
+    std::vector<std::pair<uint64_t, Vec3>>* parts[3] = {&m.speculative, &m.impact, &m.history};
+    forEachContactMemory
+    (
+        [&](const int kind, const KeyCache::Entry& e) { parts[kind]->push_back(e); }
+    );
     return m;
 }
 
