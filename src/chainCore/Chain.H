@@ -173,6 +173,17 @@ public:
         //- Jacobian of the world velocity of point p on segment i (3 x nDofs)
         void pointJacobian(int i, const Vec3& p, Mat3X& G) const;
 
+        //- A plane contact's two rows of it, (n, t) = (n, z x n) times G
+        //  (n in the plane, unit), into J (2 x nDofs, column major), with
+        //  the same arithmetic as R^T G from pointJacobian but without G:
+        //  the contact rows of a plane chain that is not rigid (false, J
+        //  untouched, for any other: 3D, or one rotation for all segments)
+        bool planeContactRows(int i, const Vec3& p, const Vec3& n, double* J) const;
+
+        //- M is block-diagonal, translation apart from rotation (a free
+        //  chain: its base is its mass centre): M^-1 is too, exactly
+        bool translationApart() const { return root_ == RootCondition::free; }
+
         //- M^-1 at the current configuration (nDofs x nDofs), formed on
         //  first use after each mass update (only chains in contact need it)
         const MatX& inverseMass() const

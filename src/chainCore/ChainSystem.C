@@ -1032,33 +1032,57 @@ inline void withDofs(const int n, F&& f)
 // 0..NR-1 (NR x n, column major), K = M^-1 J^T (n x NR), W += J K; plain
 // loops into the arena, the chain's speed length n fixed at compile time
 // when N > 0
+// (Gm null: J is filled already, Chain::planeContactRows). nApart > 0:
+// M^-1 is block-diagonal, its first nApart speeds (translation) apart
+// from the rest (Chain::translationApart): the products with its zero
+// blocks are left out, which changes no bit (the sums add exact zeros)
 template<int NR, int N>
 inline void fillContactRows
 (
     const Eigen::Matrix<double, 3, 3>& Rt,
-    const Mat3X& Gm,
+    const Mat3X* Gm,
     const double* Mi,
     double* J,
     double* K,
     Mat3& W,
-    const int nRun
+    const int nRun,
+    const int nApart
 )
 {
     const int n = (N > 0) ? N : nRun;
-    for (int j = 0; j < n; ++j)
-    {
-        for (int k = 0; k < NR; ++k)
-        {
-            J[k + NR*j] = Rt(k, 0)*Gm(0, j) + Rt(k, 1)*Gm(1, j) + Rt(k, 2)*Gm(2, j);
-        }
-    }
-    for (int k = 0; k < NR; ++k)
+    if (Gm)
     {
         for (int j = 0; j < n; ++j)
         {
-            double sum = 0;
-            for (int m = 0; m < n; ++m) sum += Mi[j + n*m]*J[k + NR*m];
-            K[j + n*k] = sum;
+            for (int k = 0; k < NR; ++k)
+            {
+                J[k + NR*j] = Rt(k, 0)*(*Gm)(0, j) + Rt(k, 1)*(*Gm)(1, j) + Rt(k, 2)*(*Gm)(2, j);
+            }
+        }
+    }
+    if (nApart > 0)
+    {
+        for (int k = 0; k < NR; ++k)
+        {
+            for (int j = 0; j < nApart; ++j) K[j + n*k] = Mi[j + n*j]*J[k + NR*j];
+            for (int j = nApart; j < n; ++j)
+            {
+                double sum = 0;
+                for (int m = nApart; m < n; ++m) sum += Mi[j + n*m]*J[k + NR*m];
+                K[j + n*k] = sum;
+            }
+        }
+    }
+    else
+    {
+        for (int k = 0; k < NR; ++k)
+        {
+            for (int j = 0; j < n; ++j)
+            {
+                double sum = 0;
+                for (int m = 0; m < n; ++m) sum += Mi[j + n*m]*J[k + NR*m];
+                K[j + n*k] = sum;
+            }
         }
     }
     for (int a = 0; a < NR; ++a)
@@ -1116,14 +1140,16 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
         // J = (R^T G) rows 0..nr-1, K = M^-1 J^T, W = J K: plain loops into
         // the arena, no temporaries
         Mat3 W = Mat3::Zero();
-        auto fill = [&](const Chain& C, const Mat3X& Gm, size_t offJ, size_t offK, int n)
+        // (Gm null: J in the arena already)
+        auto fill = [&](const Chain& C, const Mat3X* Gm, size_t offJ, size_t offK, int n)
         {
             double* J = arena_.data() + offJ;
             double* K = arena_.data() + offK;
             const double* Mi = C.inverseMass().data();
+            const int apart = C.translationApart() ? C.nTranslationDofs() : 0;
             auto rows = [&](auto nr, auto nDofs)
             {
-                fillContactRows<decltype(nr)::value, decltype(nDofs)::value>(Rt, Gm, Mi, J, K, W, n);
+                fillContactRows<decltype(nr)::value, decltype(nDofs)::value>(Rt, Gm, Mi, J, K, W, n, apart);
             };
             auto sized = [&](auto nr)
             {
@@ -1133,21 +1159,38 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
             else sized(std::integral_constant<int, 3>());
         };
 
+        // a plane chain's rows straight from its levers (the same
+        // numbers as through the point Jacobian G); a chain's contact
+        // with itself through G_a - G_b
         const Chain& A = chains_[c.ca];
-        A.pointJacobian(c.sa, c.pA, G);
-        if (c.cb == c.ca)
+        if (c.cb != c.ca && two && A.planeContactRows(c.sa, c.pA, c.n, arena_.data() + c.off))
         {
-            A.pointJacobian(c.sb, c.pB, GB);
-            G -= GB;
+            fill(A, nullptr, c.off, offKA(c, nr), c.nA);
         }
-        fill(A, G, c.off, offKA(c, nr), c.nA);
+        else
+        {
+            A.pointJacobian(c.sa, c.pA, G);
+            if (c.cb == c.ca)
+            {
+                A.pointJacobian(c.sb, c.pB, GB);
+                G -= GB;
+            }
+            fill(A, &G, c.off, offKA(c, nr), c.nA);
+        }
 
         c.vWall.setZero();
         if (c.nB > 0)
         {
             const Chain& B = chains_[c.cb];
-            B.pointJacobian(c.sb, c.pB, GB);
-            fill(B, GB, offJB(c, nr), offKB(c, nr), c.nB);
+            if (two && B.planeContactRows(c.sb, c.pB, c.n, arena_.data() + offJB(c, nr)))
+            {
+                fill(B, nullptr, offJB(c, nr), offKB(c, nr), c.nB);
+            }
+            else
+            {
+                B.pointJacobian(c.sb, c.pB, GB);
+                fill(B, &GB, offJB(c, nr), offKB(c, nr), c.nB);
+            }
         }
         else if (c.cb < 0)
         {

@@ -65,7 +65,7 @@ static std::string finiteOrNull(double x)
 {
     if (!std::isfinite(x)) return "null";
     char b[32];
-    std::snprintf(b, sizeof b, "%.4e", x);
+    std::snprintf(b, sizeof b, "%.17g", x);
     return b;
 }
 
