@@ -502,7 +502,81 @@ Foam::label Foam::chainHalo::exchange
             if (coreOf[k] >= 0) lentOutCore_.append(coreOf[k]);
         }
     }
+    agreeRefreshSizes(owned, ghosts, firstGhost);
     return nSent;
+}
+
+
+void Foam::chainHalo::agreeRefreshSizes
+(
+    const std::vector<Chain>& owned,
+    const std::vector<Chain>& ghosts,
+    const label firstGhost
+)
+{
+    // refresh() sends messages whose lengths both sides take from their
+    // own copies of the chains: MPI stops a run on a longer message than
+    // the receive, not on a shorter one. Each side's lengths, to and from
+    // each neighbour, are compared with the neighbour's once here, so that
+    // copies of different structures are an error, not a silent misread
+    // (the chain core's index k: owned chain, ghost from firstGhost less
+    // the chains set aside, or aside_[-1 - k])
+    const label nKept = keptOwned_.size();
+    auto chainAt = [&](const label k) -> const Chain&
+    {
+        if (k < 0) return aside_[size_t(-1 - k)];
+        if (k < nKept) return owned[size_t(keptOwned_[k])];
+        return ghosts[size_t(k - (firstGhost - asideOwned_.size()))];
+    };
+    refreshSize_.setSize(procs_.size());
+    PstreamBuffers bufs(Pstream::commsTypes::nonBlocking);
+    forAll(procs_, q)
+    {
+        FixedList<label, 4>& n = refreshSize_[q];
+        n = 0;
+        for (const label k : stateOut_[q]) n[0] += chainAt(k).motionSize();
+        for (const label k : stateIn_[q]) n[1] += chainAt(k).motionSize();
+        // (the loads go from the owner to every holder, without lending
+        // only: a chain lent and set aside has none, and the cloud refuses
+        // forces with lending)
+        if (lending())
+        {
+            n[2] = -1;
+            n[3] = -1;
+        }
+        else
+        {
+            for (const label k : send_[q]) n[2] += 6*chainAt(k).nSegments();
+            for (label k = 0; k < recvCount_[q]; ++k)
+            {
+                n[3] += 6*chainAt(recvStart_[q] + k).nSegments();
+            }
+        }
+        UOPstream os(procs_[q], bufs);
+        os << n;
+    }
+    bufs.finishedSends();
+    forAll(procs_, q)
+    {
+        UIPstream is(procs_[q], bufs);
+        FixedList<label, 4> theirs;
+        is >> theirs;
+        const FixedList<label, 4>& n = refreshSize_[q];
+        if (theirs[0] != n[1] || theirs[1] != n[0] || theirs[2] != n[3] || theirs[3] != n[2])
+        {
+            FatalErrorInFunction
+                << "Processor " << Pstream::myProcNo() << " and its neighbour "
+                << procs_[q] << " disagree on the chains they share: the"
+                << " motion to it " << n[0] << " numbers (it expects "
+                << theirs[1] << "), from it " << n[1] << " (it sends "
+                << theirs[0] << "); the loads to it " << n[2]
+                << " (it expects " << theirs[3] << "), from it " << n[3]
+                << " (it sends " << theirs[2] << ")" << nl
+                << "    A ghost chain differs in structure from its owner's"
+                << " chain: the halo's copies would be misread"
+                << exit(FatalError);
+        }
+    }
 }
 
 
@@ -569,31 +643,46 @@ void Foam::chainHalo::refresh(ChainSystem& sys, const part what) const
     {
         return (k >= 0) ? chains[k] : aside_[size_t(-1 - k)];
     };
+    // (the lengths agreed with the neighbours by exchange(): a chain
+    // changed since in structure is an error, before anything is sent)
+    const bool state = (what == part::state);
     forAll(procs_, q)
     {
         std::vector<double>& o = refreshOut_[q];
         o.clear();
-        size_t n = 0;
-        if (what == part::state)
+        if (state)
         {
             for (const label k : stateOut_[q]) chains[k].packMotion(o);
-            for (const label k : stateIn_[q]) n += size_t(held(k).motionSize());
         }
         else
         {
             for (const label k : send_[q]) chains[k].packLoads(o);
-            for (label k = 0; k < recvCount_[q]; ++k)
-            {
-                n += size_t(6*chains[recvStart_[q] + k].nSegments());
-            }
         }
-        refreshIn_[q].resize(n);
+        const label agreed = refreshSize_[q][state ? 0 : 2];
+        if (agreed < 0)
+        {
+            FatalErrorInFunction
+                << "The loads of the halo's chains are refreshed only without"
+                << " lending (chainDynamics/lendChains none)"
+                << exit(FatalError);
+        }
+        if (label(o.size()) != agreed)
+        {
+            FatalErrorInFunction
+                << "Processor " << Pstream::myProcNo() << " would send "
+                << o.size() << " numbers of its chains' "
+                << (state ? "motion" : "loads") << " to processor "
+                << procs_[q] << ", which expects " << agreed
+                << ": a chain changed in structure since the halo was built"
+                << exit(FatalError);
+        }
+        refreshIn_[q].resize(size_t(refreshSize_[q][state ? 1 : 3]));
     }
     transfer(refreshOut_, refreshIn_);
     forAll(procs_, q)
     {
         const double* p = refreshIn_[q].data();
-        if (what == part::state)
+        if (state)
         {
             for (const label k : stateIn_[q]) held(k).unpackMotion(p);
         }

@@ -142,6 +142,9 @@ class chainHalo
         List<std::vector<double>> out_, recv_, back_;
         //- refresh()'s messages, kept with their capacity
         mutable List<std::vector<double>> refreshOut_, refreshIn_;
+        //- Their lengths, agreed with each neighbour by exchange(): of the
+        //  motion and of the loads, to it and from it (checked by refresh())
+        List<FixedList<label, 4>> refreshSize_;
         //- Every chain sent has one copy at most (on every processor): one
         //  round of messages does, each side's change to the other
         bool singleRound_ = false;
@@ -156,6 +159,20 @@ class chainHalo
         label nExchanges_ = 0;
         double exchangeTime_ = 0;
 
+
+    // Private member functions
+
+        //- The lengths of refresh()'s messages to and from each
+        //  neighbour, from this side's copies (the chain core's: kept
+        //  owned chains, then the ghosts from firstGhost less those set
+        //  aside), compared with the neighbour's (exchange() calls it;
+        //  FatalError when they differ)
+        void agreeRefreshSizes
+        (
+            const std::vector<chainCore::Chain>& owned,
+            const std::vector<chainCore::Chain>& ghosts,
+            const label firstGhost
+        );
         //- Send out[q] to and receive in[q] from each neighbour q (sizes
         //  known to both sides), non-blocking
         void transfer
@@ -364,6 +381,7 @@ public:
     void resetExchangeTime() { nExchanges_ = 0; exchangeTime_ = 0; }
 
     enum class part { state, loads };
+
 
     //- Send the motion (or only the external loads) of the same chains and
     //  overwrite the ghosts' with their owners'. The state goes from the
