@@ -3,6 +3,7 @@
 \*---------------------------------------------------------------------------*/
 
 #include "chainCloud.H"
+#include <cstring>
 #include "localIOdictionary.H"
 #include <tuple>
 #ifdef __GLIBC__
@@ -1565,6 +1566,74 @@ void Foam::chainCloud::mergeSharedMemory(const List<scalarList>& out)
         }
     }
     memoryTaken_ = label(system_.mergeContactMemory(m));
+    memoryChecksum();
+}
+
+
+void Foam::chainCloud::memoryChecksum()
+{
+    // each entry's kind, chains (by id), segments, feature, periodic shift
+    // and impulse bits mixed into 64 bits (splitmix64), summed in two
+    // 20-bit parts: exact in double precision, independent of the order
+    // and of the processors' numbering; a restart that hands over other
+    // entries, or other impulses, gives other sums (but for one change in
+    // 2^40)
+    const std::vector<uint64_t> first = firstSegments(system_.chains());
+    const uint64_t nSeg = first.back();
+    auto chainOf = [&](const uint64_t seg)
+    {
+        return label(std::upper_bound(first.begin(), first.end(), seg) - first.begin() - 1);
+    };
+    auto mix = [](uint64_t h, const uint64_t x)
+    {
+        h += x + 0x9E3779B97F4A7C15ULL;
+        h = (h ^ (h >> 30))*0xBF58476D1CE4E5B9ULL;
+        h = (h ^ (h >> 27))*0x94D049BB133111EBULL;
+        return h ^ (h >> 31);
+    };
+    memoryEntries_ = 0;
+    memoryHash_ = scalar(0);
+    system_.forEachContactMemory
+    (
+        [&](const int kind, const std::pair<uint64_t, Vec3>& e)
+        {
+            uint64_t h = mix(0, uint64_t(kind));
+            uint64_t a, b;
+            int feature, shift;
+            if (system_.decodeContactKey(e.first, a, b, feature, shift))
+            {
+                const label ca = chainOf(a);
+                h = mix(h, uint64_t(systemIds_[ca]));
+                h = mix(h, a - first[ca]);
+                if (b < nSeg)
+                {
+                    const label cb = chainOf(b);
+                    h = mix(h, uint64_t(systemIds_[cb]));
+                    h = mix(h, b - first[cb]);
+                }
+                else
+                {
+                    h = mix(h, ~(b - nSeg));        // a wall
+                }
+                h = mix(h, uint64_t(feature));
+                h = mix(h, uint64_t(int64_t(shift)));
+            }
+            else
+            {
+                h = mix(h, e.first);
+            }
+            for (int d = 0; d < 3; ++d)
+            {
+                uint64_t bits;
+                const double x = e.second(d);
+                std::memcpy(&bits, &x, sizeof bits);
+                h = mix(h, bits);
+            }
+            memoryEntries_ += 1;
+            memoryHash_[0] += scalar(h & 0xFFFFF);
+            memoryHash_[1] += scalar((h >> 20) & 0xFFFFF);
+        }
+    );
 }
 
 
@@ -2052,7 +2121,11 @@ void Foam::chainCloud::info() const
             << returnReduce(memorySent_, sumOp<label>()) << ", "
             << returnReduce(memoryTaken_, sumOp<label>())
             << " (of the neighbours' chains held before: "
-            << returnReduce(memoryHeld_, sumOp<label>()) << ")" << nl;
+            << returnReduce(memoryHeld_, sumOp<label>()) << ")" << nl
+            << "    Contact memory entries, hashes  = "
+            << label(returnReduce(memoryEntries_, sumOp<scalar>())) << ", "
+            << label(std::fmod(returnReduce(memoryHash_[0], sumOp<scalar>()), 1048576.0)) << " "
+            << label(std::fmod(returnReduce(memoryHash_[1], sumOp<scalar>()), 1048576.0)) << nl;
         if (Pstream::nProcs() <= 8)
         {
             // which processor carries the load (a few processors: each)

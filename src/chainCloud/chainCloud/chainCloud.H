@@ -182,6 +182,13 @@ private:
         //  held in the last step whose memory went with them (ghostsFrom_,
         //  read back on a restart)
         label memorySent_ = 0, memoryTaken_ = 0, memoryHeld_ = 0;
+        //- The chain core's contact memory after the hand-over: its entries
+        //  and two sums of 20-bit hashes of them (memoryChecksum), each
+        //  entry named by its chains' ids, not by the processor's numbering
+        scalar memoryEntries_ = 0;
+        FixedList<scalar, 2> memoryHash_{0, 0};
+        //- memoryEntries_ and memoryHash_ of the chain core's memory
+        void memoryChecksum();
         //- The owned chains' ids in the order of buildSystem's parcels
         labelList ownedIds_;
 
