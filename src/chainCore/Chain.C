@@ -347,14 +347,14 @@ double Chain::jointError() const
 
 bool Chain::planeContactRows(int i, const Vec3& p, const Vec3& n, double* J) const
 {
-    if (nT_ != 2 || nR_ != 1 || rigid_) return false;
+    if ((nT_ != 2 && nT_ != 0) || nR_ != 1 || rigid_) return false;
     // R^T G: row k of R^T is (n_x, n_y, 0) or (-n_y, n_x, 0); G's
     // translation columns are the unit vectors, segment j's rotation
     // column (-a_y, a_x, 0) for its lever a (none beyond jEnd). Each entry
     // as fillContactRows forms it, R_k0 G_0j + R_k1 G_1j + R_k2 G_2j, its
     // zero terms left out (x + 0 = x)
     const double r[2][2] = {{n.x(), n.y()}, {-n.y(), n.x()}};
-    for (int k = 0; k < 2; ++k)
+    for (int k = 0; k < 2 && nT_ == 2; ++k)
     {
         J[k] = r[k][0];             // G_00 = 1, G_10 = 0
         J[k + 2] = r[k][1];         // G_01 = 0, G_11 = 1
@@ -518,11 +518,6 @@ void Chain::leverCoefficients()
             for (int k = 0; k < N; ++k) C_[j*N + k] += m*aij*alpha_[i*N + k];
         }
     }
-    // beta_j = L_j (m_beyond_j + m_j/2) - m b_j = 0 for a free chain's
-    // mass-centre base: exactly, not up to rounding, so that M and its
-    // factor keep translation apart from rotation bit for bit
-    // (translationApart(): the contact rows skip the zero blocks)
-    if (free) beta_.assign(N, 0.0);
 }
 
 

@@ -177,12 +177,10 @@ public:
         //  (n in the plane, unit), into J (2 x nDofs, column major), with
         //  the same arithmetic as R^T G from pointJacobian but without G:
         //  the contact rows of a plane chain that is not rigid (false, J
-        //  untouched, for any other: 3D, or one rotation for all segments)
+        //  untouched, for any other: 3D, or one rotation for all segments;
+        //  a free root's translation columns first, a pinned or clamped
+        //  root's none)
         bool planeContactRows(int i, const Vec3& p, const Vec3& n, double* J) const;
-
-        //- M is block-diagonal, translation apart from rotation (a free
-        //  chain: its base is its mass centre): M^-1 is too, exactly
-        bool translationApart() const { return root_ == RootCondition::free; }
 
         //- M^-1 at the current configuration (nDofs x nDofs), formed on
         //  first use after each mass update (only chains in contact need it)

@@ -1032,10 +1032,7 @@ inline void withDofs(const int n, F&& f)
 // 0..NR-1 (NR x n, column major), K = M^-1 J^T (n x NR), W += J K; plain
 // loops into the arena, the chain's speed length n fixed at compile time
 // when N > 0
-// (Gm null: J is filled already, Chain::planeContactRows). nApart > 0:
-// M^-1 is block-diagonal, its first nApart speeds (translation) apart
-// from the rest (Chain::translationApart): the products with its zero
-// blocks are left out, which changes no bit (the sums add exact zeros)
+// (Gm null: J is filled already, Chain::planeContactRows)
 template<int NR, int N>
 inline void fillContactRows
 (
@@ -1045,8 +1042,7 @@ inline void fillContactRows
     double* J,
     double* K,
     Mat3& W,
-    const int nRun,
-    const int nApart
+    const int nRun
 )
 {
     const int n = (N > 0) ? N : nRun;
@@ -1060,29 +1056,13 @@ inline void fillContactRows
             }
         }
     }
-    if (nApart > 0)
+    for (int k = 0; k < NR; ++k)
     {
-        for (int k = 0; k < NR; ++k)
+        for (int j = 0; j < n; ++j)
         {
-            for (int j = 0; j < nApart; ++j) K[j + n*k] = Mi[j + n*j]*J[k + NR*j];
-            for (int j = nApart; j < n; ++j)
-            {
-                double sum = 0;
-                for (int m = nApart; m < n; ++m) sum += Mi[j + n*m]*J[k + NR*m];
-                K[j + n*k] = sum;
-            }
-        }
-    }
-    else
-    {
-        for (int k = 0; k < NR; ++k)
-        {
-            for (int j = 0; j < n; ++j)
-            {
-                double sum = 0;
-                for (int m = 0; m < n; ++m) sum += Mi[j + n*m]*J[k + NR*m];
-                K[j + n*k] = sum;
-            }
+            double sum = 0;
+            for (int m = 0; m < n; ++m) sum += Mi[j + n*m]*J[k + NR*m];
+            K[j + n*k] = sum;
         }
     }
     for (int a = 0; a < NR; ++a)
@@ -1146,10 +1126,9 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
             double* J = arena_.data() + offJ;
             double* K = arena_.data() + offK;
             const double* Mi = C.inverseMass().data();
-            const int apart = C.translationApart() ? C.nTranslationDofs() : 0;
             auto rows = [&](auto nr, auto nDofs)
             {
-                fillContactRows<decltype(nr)::value, decltype(nDofs)::value>(Rt, Gm, Mi, J, K, W, n, apart);
+                fillContactRows<decltype(nr)::value, decltype(nDofs)::value>(Rt, Gm, Mi, J, K, W, n);
             };
             auto sized = [&](auto nr)
             {
@@ -2377,27 +2356,45 @@ double ChainSystem::substep(double hMax)
         // contacts, inelastic), which prevents tunnelling.
         const double deep = 0.125*minDiameter_;
         // (scratch kept by the system: no allocation per sub-step)
-        std::vector<Contact>& active = activeScratch_;
-        active.clear();
         std::vector<double>& approach = approachScratch_;   // -v_n of a speculative impact, else 0
         approach.clear();
+        size_t nActive = 0;
         for (Contact& c : contacts_)
         {
             c.lo = 0;
             const double vn = normalVelocity(c);
+            double a = -1;      // not taken
             if (resting(c.gap, vn))
             {
                 c.target = (c.gap > 0) ? -c.gap/h : 0.0;
-                active.push_back(c);
-                approach.push_back(0);
+                a = 0;
             }
             else if (closureLeft && -(c.gap + h*vn) > deep)
             {
                 c.target = -c.gap/h;
-                active.push_back(c);
-                approach.push_back(-vn);
+                a = -vn;
             }
+            approach.push_back(a);
+            if (a >= 0) ++nActive;
         }
+        // all of them (a bed at rest): solved where they are, without a
+        // copy (the end of the sub-step finds the contacts anew)
+        std::vector<Contact>* taken = &contacts_;
+        if (nActive < contacts_.size())
+        {
+            std::vector<Contact>& some = activeScratch_;
+            some.clear();
+            size_t j = 0;
+            for (size_t k = 0; k < contacts_.size(); ++k)
+            {
+                if (approach[k] < 0) continue;
+                some.push_back(contacts_[k]);
+                approach[j++] = approach[k];
+            }
+            approach.resize(j);
+            taken = &some;
+        }
+        std::vector<Contact>& active = *taken;
         beginShared();
         warmStart(active, specCache_);
         stats_.iterations += solve(active, true, true);

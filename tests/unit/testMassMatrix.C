@@ -151,3 +151,69 @@ TEST(MassMatrix, SegmentVelocitiesAreThePointVelocities)
     }
     EXPECT_EQ(n, 60);
 }
+
+
+// The contact rows of a plane chain formed from its levers
+// (Chain::planeContactRows, which the impulse solver's rows take instead of
+// the point Jacobian) are the rows (n, z x n) of the point Jacobian G, to
+// the bit, and applied to the speeds give the point's velocity along n and
+// the tangent (Chain::pointVelocity, the levers' own sum: to round-off);
+// for 2D chains of any root that are not rigid, none else.
+TEST(MassMatrix, ContactRowsWithoutTheJacobianAreItsRows)
+{
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> U(-1, 1);
+    int planeChecked = 0;
+    for (const Dimension dim : {Dimension::two, Dimension::three})
+    {
+        for (const RootCondition root : {RootCondition::free, RootCondition::pinned, RootCondition::clamped})
+        {
+            for (const bool rigid : {false, true})
+            {
+                for (int N = 1; N <= 5; ++N)
+                {
+                    const Chain c = randomChain(dim, N, root, rigid, rng);
+                    const int n = c.nDofs();
+                    for (int i = 0; i < N; ++i)
+                    {
+                        const double s = 0.5*(1 + U(rng));
+                        const Vec3 p = c.segmentStart(i) + s*(c.segmentEnd(i) - c.segmentStart(i));
+                        const double a = M_PI*U(rng);
+                        const Vec3 nrm(std::cos(a), std::sin(a), 0);
+                        std::vector<double> J(2*n, -7.0);
+                        const bool plane = c.planeContactRows(i, p, nrm, J.data());
+                        ASSERT_EQ(plane, dim == Dimension::two && !rigid) << "root " << int(root);
+                        if (!plane)
+                        {
+                            for (const double x : J) EXPECT_EQ(x, -7.0);   // untouched
+                            continue;
+                        }
+                        Mat3X G;
+                        c.pointJacobian(i, p, G);
+                        const double Rt[2][3] = {{nrm.x(), nrm.y(), 0}, {-nrm.y(), nrm.x(), 0}};
+                        for (int j = 0; j < n; ++j)
+                        {
+                            for (int k = 0; k < 2; ++k)
+                            {
+                                const double viaG = Rt[k][0]*G(0, j) + Rt[k][1]*G(1, j) + Rt[k][2]*G(2, j);
+                                EXPECT_EQ(J[k + 2*j], viaG) << "N " << N << " segment " << i << " column " << j;
+                            }
+                        }
+                        const Vec3 v = c.pointVelocity(i, p);
+                        const Vec3 t(-nrm.y(), nrm.x(), 0);
+                        double vn = 0, vt = 0;
+                        for (int j = 0; j < n; ++j)
+                        {
+                            vn += J[2*j]*c.speeds()(j);
+                            vt += J[1 + 2*j]*c.speeds()(j);
+                        }
+                        EXPECT_NEAR(vn, v.dot(nrm), 1e-12*(1 + v.norm()));
+                        EXPECT_NEAR(vt, v.dot(t), 1e-12*(1 + v.norm()));
+                        ++planeChecked;
+                    }
+                }
+            }
+        }
+    }
+    EXPECT_GT(planeChecked, 30);
+}
