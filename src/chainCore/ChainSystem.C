@@ -1081,6 +1081,7 @@ inline void fillContactRows
 
 void ChainSystem::buildRows(std::vector<Contact>& cs)
 {
+    keptRows_ = false;          // (the kept rows' arena is rewritten)
     const bool two = (p_.dim == Dimension::two);
     const int nr = two ? 2 : 3;
 
@@ -1248,14 +1249,14 @@ void ChainSystem::applyImpulse(const Contact& c, const Vec3& d)
 }
 
 
-int ChainSystem::solve(std::vector<Contact>& cs, bool friction, bool warmed)
+int ChainSystem::solve(std::vector<Contact>& cs, bool friction, bool warmed, Rows rowsMode)
 {
     if (warmed && memoryFound_.size() != cs.size())
     {
         throw std::logic_error("ChainSystem::solve: warmed contacts not the ones warmStart took");
     }
     return (p_.dim == Dimension::two)
-        ? solveT<2>(cs, friction, warmed) : solveT<3>(cs, friction, warmed);
+        ? solveT<2>(cs, friction, warmed, rowsMode) : solveT<3>(cs, friction, warmed, rowsMode);
 }
 
 
@@ -1329,7 +1330,7 @@ inline double relaxRow(Row& r, const double mu)
 
 
 template<int NR>
-int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warmed)
+int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warmed, const Rows rowsMode)
 {
     // Projected Gauss-Seidel on the contact impulses. Sweeps alternate
     // direction (symmetric Gauss-Seidel) over the contacts, which
@@ -1344,7 +1345,56 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         throw std::logic_error("ChainSystem::solve: an exchange needs beginShared() first");
     }
     const double mu = friction ? p_.contact.friction : 0.0;
-
+    // Rows::kept: the rows, islands and order that the last solve kept
+    // (Rows::keep) for these very contacts, at the same configuration
+    // (sameAsKept): only the speeds, the impulses, bounds and targets are
+    // taken again
+    const bool kept = (rowsMode == Rows::kept);
+    if (kept && !(keptRows_ && !exchange_ && keptKeys_.size() == nc))
+    {
+        throw std::logic_error("ChainSystem::solve: no rows kept for these contacts");
+    }
+    keptRows_ = false;
+    using Row = SolverRow<NR>;
+    std::vector<Row>& rows = solverRows<NR>();
+    std::vector<int>& parent = islandOf_;
+    auto find = [&](int a)
+    {
+        while (parent[a] != a) { parent[a] = parent[parent[a]]; a = parent[a]; }
+        return a;
+    };
+    int dofs = keptDofs_;
+    if (kept)
+    {
+        // the chains' speeds at the kept offsets (the same chains, taken
+        // in the same order), each row's impulse, bound and target, and
+        // the warm starts, in the order a gather applies them
+        size_t nFlat = 0;
+        for (const int ch : touched_)
+        {
+            const VecX& u = chains_[size_t(ch)].speeds();
+            speedOffset_[size_t(ch)] = nFlat;
+            std::copy(u.data(), u.data() + u.size(), flat_.data() + nFlat);
+            nFlat += size_t(u.size());
+        }
+        for (size_t k = 0; k < nc; ++k)
+        {
+            const Contact& c = cs[k];
+            Row& r = rows[k];
+            for (int a = 0; a < NR; ++a)
+            {
+                r.lambda[a] = c.lambda(a);
+                r.vW[a] = c.vWall(a);
+            }
+            r.lo = c.lo; r.target = c.target;
+            if (warmed && memoryFound_[k])
+            {
+                addImpulse(NR, r.lambda, r.KA, r.uA, r.nA, r.KB, r.uB, r.nB);
+            }
+        }
+    }
+    else
+    {
     // One pass over the contacts gathers the speeds of the chains in
     // contact (each chain's on first use: O(contacts), not O(chains)) and
     // builds the rows; the passes after it read the rows and a 16-byte
@@ -1380,8 +1430,6 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
     // (the rows are kept by the system: no allocation per solve, which at
     // a million contacts the allocator would hand back to the kernel and
     // fault in again every time)
-    using Row = SolverRow<NR>;
-    std::vector<Row>& rows = solverRows<NR>();
     rows.resize(nc);
     solvePairs_.resize(nc);
     const double* arena = arena_.data();
@@ -1499,13 +1547,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
     // (touched_ holds the chains in order of first use, touchedIndex_ maps
     // a chain to its place there, speedOffset_ to its speeds in flat_)
     islandOf_.assign(touched_.size(), 0);
-    std::vector<int>& parent = islandOf_;
     for (size_t k = 0; k < parent.size(); ++k) parent[k] = int(k);
-    auto find = [&](int a)
-    {
-        while (parent[a] != a) { parent[a] = parent[parent[a]]; a = parent[a]; }
-        return a;
-    };
     for (const SolvePair& q : solvePairs_)
     {
         if (q.lb >= 0)
@@ -1530,10 +1572,11 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
 
     // the chains' speeds all of one length (fibres alike): the sweeps'
     // loops over them fixed at compile time for the usual ones
-    int dofs = touched_.empty() ? -1 : chains_[touched_[0]].nDofs();
+    dofs = touched_.empty() ? -1 : chains_[touched_[0]].nDofs();
     for (const int ch : touched_)
     {
         if (chains_[ch].nDofs() != dofs) { dofs = -1; break; }
+    }
     }
     const double tol = p_.tolerance;
     const int maxIt = p_.maxIterations;
@@ -1761,11 +1804,29 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
     {
         for (int a = 0; a < NR; ++a) cs[k].lambda(a) = rows[k].lambda[a];
     }
+    if (rowsMode == Rows::keep && !exchange_)
+    {
+        keptRows_ = true;
+        keptDofs_ = dofs;
+        keptKeys_.resize(nc);
+        for (size_t k = 0; k < nc; ++k) keptKeys_[k] = cs[k].key;
+    }
     return itMax;
 }
 
-template int ChainSystem::solveT<2>(std::vector<Contact>&, bool, bool);
-template int ChainSystem::solveT<3>(std::vector<Contact>&, bool, bool);
+
+bool ChainSystem::sameAsKept(const std::vector<Contact>& cs) const
+{
+    if (!keptRows_ || exchange_ || cs.size() != keptKeys_.size()) return false;
+    for (size_t k = 0; k < cs.size(); ++k)
+    {
+        if (cs[k].key != keptKeys_[k]) return false;
+    }
+    return true;
+}
+
+template int ChainSystem::solveT<2>(std::vector<Contact>&, bool, bool, Rows);
+template int ChainSystem::solveT<3>(std::vector<Contact>&, bool, bool, Rows);
 
 
 void ChainSystem::warmStart
@@ -2397,7 +2458,11 @@ double ChainSystem::substep(double hMax)
         std::vector<Contact>& active = *taken;
         beginShared();
         warmStart(active, specCache_);
-        stats_.iterations += solve(active, true, true);
+        // (the rows the last sub-step's end kept for these same contacts,
+        // at this same configuration, when it found no others: a bed at
+        // rest)
+        const bool sameRows = (taken == &contacts_) && sameAsKept(active);
+        stats_.iterations += solve(active, true, true, sameRows ? Rows::kept : Rows::build);
         store(active, specCache_, true);
         // the impacts stopped here at contact: the end of the step sends
         // them apart at e times their approach speed
@@ -2565,7 +2630,10 @@ double ChainSystem::substep(double hMax)
         for (Contact& c : contacts_) { c.target = 0; c.lo = 0; }
         beginShared();
         warmStart(contacts_, impactCache_);
-        stats_.iterations += solve(contacts_, true, true);
+        // all touch (a bed at rest): the rows kept for the next sub-step's
+        // first solve, which takes the same contacts at this configuration
+        const Rows keep = (contacts_.size() == touchScratch_.size()) ? Rows::keep : Rows::build;
+        stats_.iterations += solve(contacts_, true, true, keep);
 
         // Poisson restitution: P_r = e P_c for real impacts. An impact that
         // a speculative contact stopped (its compression impulse split
@@ -2623,7 +2691,7 @@ double ChainSystem::substep(double hMax)
         }
         if (anywhere(nImp > 0))
         {
-            stats_.iterations += solve(contacts_, true);
+            stats_.iterations += solve(contacts_, true, false, keep);
             if (nImp > 0) stats_.lastImpactTime = t_;
         }
         store(contacts_, impactCache_, true);

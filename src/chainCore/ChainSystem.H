@@ -504,7 +504,14 @@ private:
     void applyImpulse(const Contact& c, const Vec3& dLambda);
     //- The contacts' impulses by projected Gauss-Seidel; warmed: the
     //  impulses warmStart took from the memory are applied first
-    int solve(std::vector<Contact>& cs, bool friction, bool warmed = false);
+    //  rowsMode: build the rows, islands and order; build and keep them
+    //  for a solve of the same contacts at the same configuration (keep);
+    //  take the kept ones (kept: sameAsKept(cs) must hold)
+    enum class Rows { build, keep, kept };
+    int solve(std::vector<Contact>& cs, bool friction, bool warmed = false, Rows rowsMode = Rows::build);
+    //- cs are the contacts whose rows the last solve kept, in its order
+    //  (and the arena is theirs still: buildRows drops the kept rows)
+    bool sameAsKept(const std::vector<Contact>& cs) const;
     //- A contact's hot data in the impulse solver (NR rows: 2 in 2D, 3 in 3D)
     template<int NR>
     struct SolverRow
@@ -521,7 +528,12 @@ private:
     std::vector<SolverRow<2>> rows2_;
     std::vector<SolverRow<3>> rows3_;
     template<int NR> std::vector<SolverRow<NR>>& solverRows();
-    template<int NR> int solveT(std::vector<Contact>& cs, bool friction, bool warmed);
+    template<int NR> int solveT(std::vector<Contact>& cs, bool friction, bool warmed, Rows rowsMode);
+    //- The rows the last solve kept (solve's Rows::keep): their contacts'
+    //  keys in order and the chains' common speed length (-1: mixed)
+    bool keptRows_ = false;
+    std::vector<uint64_t> keptKeys_;
+    int keptDofs_ = -1;
     //- The impulses of the contacts cs in the memory into their lambda
     //  (the normal one at least lo), which contacts in memoryFound_; the
     //  next solve(cs, friction, true) applies them
