@@ -1395,188 +1395,188 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
     }
     else
     {
-    // One pass over the contacts gathers the speeds of the chains in
-    // contact (each chain's on first use: O(contacts), not O(chains)) and
-    // builds the rows; the passes after it read the rows and a 16-byte
-    // record of each contact's chains and segments, not the contacts (a
-    // pass each over a million contacts' records was a tenth of a dense
-    // bed's step)
-    // (speedOffset_ left all unset by the last solve, which resets only
-    // the chains it took: O(contacts) a solve, not O(chains))
-    if (speedOffset_.size() != chains_.size()) speedOffset_.assign(chains_.size(), size_t(-1));
-    touched_.clear();
-    touchedIndex_.resize(chains_.size());
-    if (flat_.size() < dofsTotal_) flat_.resize(dofsTotal_);
-    size_t nFlat = 0;
-    auto take = [&](const int ch)
-    {
-        if (speedOffset_[size_t(ch)] == size_t(-1))
+        // One pass over the contacts gathers the speeds of the chains in
+        // contact (each chain's on first use: O(contacts), not O(chains)) and
+        // builds the rows; the passes after it read the rows and a 16-byte
+        // record of each contact's chains and segments, not the contacts (a
+        // pass each over a million contacts' records was a tenth of a dense
+        // bed's step)
+        // (speedOffset_ left all unset by the last solve, which resets only
+        // the chains it took: O(contacts) a solve, not O(chains))
+        if (speedOffset_.size() != chains_.size()) speedOffset_.assign(chains_.size(), size_t(-1));
+        touched_.clear();
+        touchedIndex_.resize(chains_.size());
+        if (flat_.size() < dofsTotal_) flat_.resize(dofsTotal_);
+        size_t nFlat = 0;
+        auto take = [&](const int ch)
         {
-            const VecX& u = chains_[size_t(ch)].speeds();
-            if (nFlat + size_t(u.size()) > flat_.size())
+            if (speedOffset_[size_t(ch)] == size_t(-1))
             {
-                for (const int t : touched_) speedOffset_[size_t(t)] = size_t(-1);
-                throw std::logic_error("ChainSystem::solve: the chains changed since they were indexed");
-            }
-            speedOffset_[size_t(ch)] = nFlat;
-            std::copy(u.data(), u.data() + u.size(), flat_.data() + nFlat);
-            nFlat += size_t(u.size());
-            touchedIndex_[size_t(ch)] = int(touched_.size());
-            touched_.push_back(ch);
-        }
-        return touchedIndex_[size_t(ch)];
-    };
-
-    // (the rows are kept by the system: no allocation per solve, which at
-    // a million contacts the allocator would hand back to the kernel and
-    // fault in again every time)
-    rows.resize(nc);
-    solvePairs_.resize(nc);
-    const double* arena = arena_.data();
-    // 1/W_nn and the inverse of the tangential block
-    auto invert = [](Row& r)
-    {
-        r.invWn = 1/r.W[0];
-        if (NR == 2)
-        {
-            r.iT[0] = 1/r.W[1 + NR];
-        }
-        else
-        {
-            const double a = r.W[1 + NR], b = r.W[1 + NR*(NR - 1)];
-            const double e = r.W[NR - 1 + NR], f = r.W[NR - 1 + NR*(NR - 1)];
-            const double idet = 1/(a*f - b*e);
-            r.iT[0] = f*idet; r.iT[1] = -b*idet; r.iT[2] = -e*idet; r.iT[3] = a*idet;
-        }
-    };
-    for (size_t k = 0; k < nc; ++k)
-    {
-        const Contact& c = cs[k];
-        SolvePair& q = solvePairs_[k];
-        q.la = take(c.ca);
-        q.lb = (c.nB > 0) ? take(c.cb) : -1;
-        q.segA = chainFirst_[size_t(c.ca)] + c.sa;
-        q.segB = (c.cb >= 0) ? chainFirst_[size_t(c.cb)] + c.sb : -1;
-        Row& r = rows[k];
-        r.JA = arena + c.off; r.KA = arena + offKA(c, NR);
-        r.JB = arena + offJB(c, NR); r.KB = arena + offKB(c, NR);
-        r.uA = flat_.data() + speedOffset_[size_t(c.ca)];
-        r.uB = (c.nB > 0) ? flat_.data() + speedOffset_[size_t(c.cb)] : nullptr;
-        r.nA = c.nA; r.nB = c.nB;
-        const double* W = arena + offW(c, NR);
-        for (int a = 0; a < NR*NR; ++a) r.W[a] = W[a];
-        for (int a = 0; a < NR; ++a)
-        {
-            r.lambda[a] = c.lambda(a);
-            r.vW[a] = c.vWall(a);
-        }
-        r.lo = c.lo; r.target = c.target;
-        if (!exchange_) invert(r);
-        if (warmed && memoryFound_[k])
-        {
-            // the warm start, as applyImpulse would but on the gathered
-            // speeds, not the chains'
-            addImpulse(NR, r.lambda, r.KA, r.uA, r.nA, r.KB, r.uB, r.nB);
-        }
-    }
-
-    // With an exchange, a shared chain in contact on n > 1 processors
-    // has its mass split among them (Tonge, Benevolenski & Voroshilov,
-    // ACM TOG 31(4), 2012: mass splitting for parallel rigid bodies): each
-    // processor's rows see 1/n of its mass, and the copies take the mean of
-    // their speeds after each sweep, a Gauss-Seidel iteration of the whole
-    // that converges as a serial one does. Summing the copies' changes at
-    // full mass instead is a Jacobi iteration between processors, which
-    // need not converge (a chain pressed from both sides takes both
-    // corrections). n: the processors holding contacts of the chain here
-    if (exchange_)
-    {
-        auto here = [&](int k) { return speedOffset_[size_t(k)] != size_t(-1); };
-        sumSharedFlags(here);
-        for (const int k : sharedList_)
-        {
-            const int n = (here(k) ? 1 : 0) + int(std::lround(delta_[deltaOffset_[size_t(k)]]));
-            splitN_[size_t(k)] = std::max(1, n);
-        }
-        auto splitOf = [&](const int l) { return l < 0 ? 1 : splitN_[size_t(touched_[size_t(l)])]; };
-        // room for the split chains' scaled K = n M^-1 J^T
-        size_t need = 0;
-        for (size_t k = 0; k < nc; ++k)
-        {
-            const SolvePair& q = solvePairs_[k];
-            if (splitOf(q.la) > 1) need += size_t(NR*rows[k].nA);
-            if (splitOf(q.lb) > 1) need += size_t(NR*rows[k].nB);
-        }
-        kSplit_.resize(need);
-        size_t kUsed = 0;
-        for (size_t k = 0; k < nc; ++k)
-        {
-            Row& r = rows[k];
-            const int sA = splitOf(solvePairs_[k].la);
-            const int sB = splitOf(solvePairs_[k].lb);
-            if (sA > 1 || sB > 1)
-            {
-                // W = n_A J_A K_A + n_B J_B K_B with the scaled K
-                double W[NR*NR] = {};
-                auto part = [&](const double* J, const double*& K, const int n, const int s)
+                const VecX& u = chains_[size_t(ch)].speeds();
+                if (nFlat + size_t(u.size()) > flat_.size())
                 {
-                    if (s > 1)
-                    {
-                        double* Ks = kSplit_.data() + kUsed;
-                        kUsed += size_t(NR*n);
-                        for (int j = 0; j < NR*n; ++j) Ks[j] = s*K[j];
-                        K = Ks;
-                    }
-                    for (int a = 0; a < NR; ++a)
-                        for (int b = 0; b < NR; ++b)
-                            for (int j = 0; j < n; ++j) W[a + NR*b] += J[a + NR*j]*K[j + n*b];
-                };
-                part(r.JA, r.KA, r.nA, sA);
-                if (r.nB > 0) part(r.JB, r.KB, r.nB, sB);
-                for (int a = 0; a < NR*NR; ++a) r.W[a] = W[a];
+                    for (const int t : touched_) speedOffset_[size_t(t)] = size_t(-1);
+                    throw std::logic_error("ChainSystem::solve: the chains changed since they were indexed");
+                }
+                speedOffset_[size_t(ch)] = nFlat;
+                std::copy(u.data(), u.data() + u.size(), flat_.data() + nFlat);
+                nFlat += size_t(u.size());
+                touchedIndex_[size_t(ch)] = int(touched_.size());
+                touched_.push_back(ch);
             }
-            invert(r);
-        }
-    }
+            return touchedIndex_[size_t(ch)];
+        };
 
-    // Islands: chains joined by contacts (walls, infinitely heavy, join
-    // nothing). Each island is swept until it converges by itself, so its
-    // result does not depend on other islands (a processor holding only
-    // some of them gets the same as a serial run), and an island at rest
-    // stops early. Within an island the contacts keep their height order.
-    // (touched_ holds the chains in order of first use, touchedIndex_ maps
-    // a chain to its place there, speedOffset_ to its speeds in flat_)
-    islandOf_.assign(touched_.size(), 0);
-    for (size_t k = 0; k < parent.size(); ++k) parent[k] = int(k);
-    for (const SolvePair& q : solvePairs_)
-    {
-        if (q.lb >= 0)
+        // (the rows are kept by the system: no allocation per solve, which at
+        // a million contacts the allocator would hand back to the kernel and
+        // fault in again every time)
+        rows.resize(nc);
+        solvePairs_.resize(nc);
+        const double* arena = arena_.data();
+        // 1/W_nn and the inverse of the tangential block
+        auto invert = [](Row& r)
         {
-            const int a = find(q.la), b = find(q.lb);
-            if (a != b) parent[std::max(a, b)] = std::min(a, b);
+            r.invWn = 1/r.W[0];
+            if (NR == 2)
+            {
+                r.iT[0] = 1/r.W[1 + NR];
+            }
+            else
+            {
+                const double a = r.W[1 + NR], b = r.W[1 + NR*(NR - 1)];
+                const double e = r.W[NR - 1 + NR], f = r.W[NR - 1 + NR*(NR - 1)];
+                const double idet = 1/(a*f - b*e);
+                r.iT[0] = f*idet; r.iT[1] = -b*idet; r.iT[2] = -e*idet; r.iT[3] = a*idet;
+            }
+        };
+        for (size_t k = 0; k < nc; ++k)
+        {
+            const Contact& c = cs[k];
+            SolvePair& q = solvePairs_[k];
+            q.la = take(c.ca);
+            q.lb = (c.nB > 0) ? take(c.cb) : -1;
+            q.segA = chainFirst_[size_t(c.ca)] + c.sa;
+            q.segB = (c.cb >= 0) ? chainFirst_[size_t(c.cb)] + c.sb : -1;
+            Row& r = rows[k];
+            r.JA = arena + c.off; r.KA = arena + offKA(c, NR);
+            r.JB = arena + offJB(c, NR); r.KB = arena + offKB(c, NR);
+            r.uA = flat_.data() + speedOffset_[size_t(c.ca)];
+            r.uB = (c.nB > 0) ? flat_.data() + speedOffset_[size_t(c.cb)] : nullptr;
+            r.nA = c.nA; r.nB = c.nB;
+            const double* W = arena + offW(c, NR);
+            for (int a = 0; a < NR*NR; ++a) r.W[a] = W[a];
+            for (int a = 0; a < NR; ++a)
+            {
+                r.lambda[a] = c.lambda(a);
+                r.vW[a] = c.vWall(a);
+            }
+            r.lo = c.lo; r.target = c.target;
+            if (!exchange_) invert(r);
+            if (warmed && memoryFound_[k])
+            {
+                // the warm start, as applyImpulse would but on the gathered
+                // speeds, not the chains'
+                addImpulse(NR, r.lambda, r.KA, r.uA, r.nA, r.KB, r.uB, r.nB);
+            }
         }
-    }
-    // the contacts by island, each island's in their order: a counting
-    // sort on the island (stable; a stable_sort allocated and took
-    // O(n log n) every solve)
-    order_.resize(nc);
-    islandKey_.resize(nc);
-    for (size_t k = 0; k < nc; ++k) islandKey_[k] = find(solvePairs_[k].la);
-    {
-        std::vector<size_t>& count = radixCount_;
-        count.assign(touched_.size() + 1, 0);
-        for (size_t k = 0; k < nc; ++k) ++count[size_t(islandKey_[k]) + 1];
-        for (size_t i = 1; i <= touched_.size(); ++i) count[i] += count[i - 1];
-        for (size_t k = 0; k < nc; ++k) order_[count[size_t(islandKey_[k])]++] = k;
-    }
 
-    // the chains' speeds all of one length (fibres alike): the sweeps'
-    // loops over them fixed at compile time for the usual ones
-    dofs = touched_.empty() ? -1 : chains_[touched_[0]].nDofs();
-    for (const int ch : touched_)
-    {
-        if (chains_[ch].nDofs() != dofs) { dofs = -1; break; }
-    }
+        // With an exchange, a shared chain in contact on n > 1 processors
+        // has its mass split among them (Tonge, Benevolenski & Voroshilov,
+        // ACM TOG 31(4), 2012: mass splitting for parallel rigid bodies): each
+        // processor's rows see 1/n of its mass, and the copies take the mean of
+        // their speeds after each sweep, a Gauss-Seidel iteration of the whole
+        // that converges as a serial one does. Summing the copies' changes at
+        // full mass instead is a Jacobi iteration between processors, which
+        // need not converge (a chain pressed from both sides takes both
+        // corrections). n: the processors holding contacts of the chain here
+        if (exchange_)
+        {
+            auto here = [&](int k) { return speedOffset_[size_t(k)] != size_t(-1); };
+            sumSharedFlags(here);
+            for (const int k : sharedList_)
+            {
+                const int n = (here(k) ? 1 : 0) + int(std::lround(delta_[deltaOffset_[size_t(k)]]));
+                splitN_[size_t(k)] = std::max(1, n);
+            }
+            auto splitOf = [&](const int l) { return l < 0 ? 1 : splitN_[size_t(touched_[size_t(l)])]; };
+            // room for the split chains' scaled K = n M^-1 J^T
+            size_t need = 0;
+            for (size_t k = 0; k < nc; ++k)
+            {
+                const SolvePair& q = solvePairs_[k];
+                if (splitOf(q.la) > 1) need += size_t(NR*rows[k].nA);
+                if (splitOf(q.lb) > 1) need += size_t(NR*rows[k].nB);
+            }
+            kSplit_.resize(need);
+            size_t kUsed = 0;
+            for (size_t k = 0; k < nc; ++k)
+            {
+                Row& r = rows[k];
+                const int sA = splitOf(solvePairs_[k].la);
+                const int sB = splitOf(solvePairs_[k].lb);
+                if (sA > 1 || sB > 1)
+                {
+                    // W = n_A J_A K_A + n_B J_B K_B with the scaled K
+                    double W[NR*NR] = {};
+                    auto part = [&](const double* J, const double*& K, const int n, const int s)
+                    {
+                        if (s > 1)
+                        {
+                            double* Ks = kSplit_.data() + kUsed;
+                            kUsed += size_t(NR*n);
+                            for (int j = 0; j < NR*n; ++j) Ks[j] = s*K[j];
+                            K = Ks;
+                        }
+                        for (int a = 0; a < NR; ++a)
+                            for (int b = 0; b < NR; ++b)
+                                for (int j = 0; j < n; ++j) W[a + NR*b] += J[a + NR*j]*K[j + n*b];
+                    };
+                    part(r.JA, r.KA, r.nA, sA);
+                    if (r.nB > 0) part(r.JB, r.KB, r.nB, sB);
+                    for (int a = 0; a < NR*NR; ++a) r.W[a] = W[a];
+                }
+                invert(r);
+            }
+        }
+
+        // Islands: chains joined by contacts (walls, infinitely heavy, join
+        // nothing). Each island is swept until it converges by itself, so its
+        // result does not depend on other islands (a processor holding only
+        // some of them gets the same as a serial run), and an island at rest
+        // stops early. Within an island the contacts keep their height order.
+        // (touched_ holds the chains in order of first use, touchedIndex_ maps
+        // a chain to its place there, speedOffset_ to its speeds in flat_)
+        islandOf_.assign(touched_.size(), 0);
+        for (size_t k = 0; k < parent.size(); ++k) parent[k] = int(k);
+        for (const SolvePair& q : solvePairs_)
+        {
+            if (q.lb >= 0)
+            {
+                const int a = find(q.la), b = find(q.lb);
+                if (a != b) parent[std::max(a, b)] = std::min(a, b);
+            }
+        }
+        // the contacts by island, each island's in their order: a counting
+        // sort on the island (stable; a stable_sort allocated and took
+        // O(n log n) every solve)
+        order_.resize(nc);
+        islandKey_.resize(nc);
+        for (size_t k = 0; k < nc; ++k) islandKey_[k] = find(solvePairs_[k].la);
+        {
+            std::vector<size_t>& count = radixCount_;
+            count.assign(touched_.size() + 1, 0);
+            for (size_t k = 0; k < nc; ++k) ++count[size_t(islandKey_[k]) + 1];
+            for (size_t i = 1; i <= touched_.size(); ++i) count[i] += count[i - 1];
+            for (size_t k = 0; k < nc; ++k) order_[count[size_t(islandKey_[k])]++] = k;
+        }
+
+        // the chains' speeds all of one length (fibres alike): the sweeps'
+        // loops over them fixed at compile time for the usual ones
+        dofs = touched_.empty() ? -1 : chains_[touched_[0]].nDofs();
+        for (const int ch : touched_)
+        {
+            if (chains_[ch].nDofs() != dofs) { dofs = -1; break; }
+        }
     }
     const double tol = p_.tolerance;
     const int maxIt = p_.maxIterations;
