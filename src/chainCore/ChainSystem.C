@@ -265,6 +265,16 @@ bool ChainSystem::decodeContactKey
     // (the indexed count while the index holds: nSegments() sums over the
     // chains, O(chains) a key)
     const uint64_t nSeg = indexDirty_ ? uint64_t(nSegments()) : uint64_t(owner_.size());
+    return decodeContactKey(key, nSeg, a, b, feature, shift);
+}
+
+
+bool ChainSystem::decodeContactKey
+(
+    uint64_t key, const uint64_t nSeg, uint64_t& a, uint64_t& b, int& feature,
+    int& shift
+) const
+{
     const int np = int(periodic_.size());
     for (int code = -np; code <= np; ++code)
     {

@@ -200,6 +200,15 @@ public:
         uint64_t key, uint64_t& a, uint64_t& b, int& feature, int& shift
     ) const;
 
+    //- The same with the system's segment count given (nSegments(), which
+    //  sums over the chains while the segment index is out of date: a
+    //  caller decoding many keys counts once)
+    bool decodeContactKey
+    (
+        uint64_t key, uint64_t nSeg, uint64_t& a, uint64_t& b, int& feature,
+        int& shift
+    ) const;
+
     //- A periodic direction (a pair of translational cyclic patches): the
     //  domain repeats with translation shift, its first plane passing
     //  through point. The caller keeps the chains' mass centres inside;

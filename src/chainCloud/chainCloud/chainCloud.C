@@ -1474,7 +1474,7 @@ Foam::List<Foam::scalarList> Foam::chainCloud::sharedMemory
         {
             uint64_t a, b;
             int feature, shift;
-            if (!system_.decodeContactKey(e.first, a, b, feature, shift) || shift != 0) return;
+            if (!system_.decodeContactKey(e.first, nSeg, a, b, feature, shift) || shift != 0) return;
             const label ca = chainOf(a);
             const label cb = (b < nSeg) ? chainOf(b) : -1;
             const scalar entry[memoryEntrySize] =
@@ -1600,7 +1600,7 @@ void Foam::chainCloud::memoryChecksum()
             uint64_t h = mix(0, uint64_t(kind));
             uint64_t a, b;
             int feature, shift;
-            if (system_.decodeContactKey(e.first, a, b, feature, shift))
+            if (system_.decodeContactKey(e.first, nSeg, a, b, feature, shift))
             {
                 const label ca = chainOf(a);
                 h = mix(h, uint64_t(systemIds_[ca]));
