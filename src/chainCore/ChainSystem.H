@@ -216,6 +216,13 @@ public:
     //  periodic images, so a chain crossing keeps its contacts.
     void addPeriodic(const Vec3& shift, const Vec3& point);
     int nPeriodic() const { return int(periodic_.size()); }
+    //- The shifts of the periodic directions (addPeriodic's)
+    std::vector<Vec3> periodicShifts() const
+    {
+        std::vector<Vec3> s;
+        for (const Periodic& q : periodic_) s.push_back(q.shift);
+        return s;
+    }
 
     //- A point taken back into the periodic domain (unchanged without
     //  periodic directions)

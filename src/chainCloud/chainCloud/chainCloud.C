@@ -149,6 +149,23 @@ void Foam::chainCloud::readParameters()
                 << "    Valid choices: " << bys << exit(FatalIOError);
         }
         lendGain_ = d.getCheckOrDefault<scalar>("lendGain", 0.5, scalarMinMax(SMALL, 1));
+
+        // which chains go to a neighbour as its ghosts
+        const wordList reaches({"boundary", "chains"});
+        const word reach(d.getOrDefault<word>("haloReach", "boundary"));
+        if (!reaches.found(reach))
+        {
+            FatalIOErrorInFunction(d)
+                << "Unknown haloReach '" << reach << "'" << nl
+                << "    Valid choices: " << reaches << exit(FatalIOError);
+        }
+        haloChains_ = (reach == "chains");
+        if (Pstream::parRun())
+        {
+            Info<< "Ghosts: "
+                << (haloChains_ ? "the chains that can meet one the neighbour advances (haloReach chains)" : "every chain within reach of the boundary (haloReach boundary)")
+                << endl;
+        }
         if (Pstream::parRun())
         {
             Info<< "Contacts between processors' chains resolved "
@@ -1679,6 +1696,17 @@ void Foam::chainCloud::buildSystem
         }
         reduce(e, maxOp<scalar>());
         reduce(d, maxOp<scalar>());
+        if (haloChains_)
+        {
+            // the chain core's pair gap within a sub-step is (v_a + v_b) h
+            // + |g| h^2 + d_min/10 (h <= dt): a fifth of the largest
+            // diameter more
+            halo_->setChainReach
+            (
+                params_.gravity.norm()*dt*dt + 0.2*d,
+                system_.periodicShifts()
+            );
+        }
         std::vector<Chain> ghosts;
         DynamicList<label> ghostIds;
         halo_->exchange(chains, ids, v, e + d, dt, nOwned_, ghosts, ghostIds);

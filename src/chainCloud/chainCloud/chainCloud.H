@@ -167,6 +167,11 @@ private:
         //  the gain
         word lendBy_ = "none";
         scalar lendGain_ = 0.5;
+        //- haloReach chains: a neighbour gets as ghosts only the chains
+        //  near the boundary that can meet one it advances there
+        //  (chainHalo::setChainReach); boundary: every chain within reach
+        //  of the boundary
+        bool haloChains_ = false;
         //- The chain core's contacts summed over the step's sub-steps
         scalar contactSteps_ = 0;
         label nOwned_;

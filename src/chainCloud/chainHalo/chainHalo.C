@@ -13,6 +13,153 @@
 
 using namespace chainCore;
 
+namespace Foam
+{
+namespace
+{
+
+// haloReach chains: the chains near a neighbour as capsules (each segment's
+// ends and radius) with their fastest points' speeds, as sent to it
+struct capsuleSet
+{
+    std::vector<double> v;          // per chain: speed
+    std::vector<Vec3> lo, hi;       // the bounds of its capsules
+    std::vector<size_t> first;      // its first capsule (one more: the end)
+    std::vector<Vec3> a, b;         // per capsule: axis ends
+    std::vector<double> r;          // radius
+
+    capsuleSet() : first(1, 0) {}
+
+    void add(const Chain& c, const double speed)
+    {
+        Vec3 l = Vec3::Constant(GREAT), h = Vec3::Constant(-GREAT);
+        for (int i = 0; i < c.nSegments(); ++i)
+        {
+            const Vec3 s = c.segmentStart(i), e = c.segmentEnd(i);
+            const double ri = 0.5*c.segment(i).diameter;
+            a.push_back(s);
+            b.push_back(e);
+            r.push_back(ri);
+            l = l.cwiseMin(s.cwiseMin(e) - Vec3::Constant(ri));
+            h = h.cwiseMax(s.cwiseMax(e) + Vec3::Constant(ri));
+        }
+        v.push_back(speed);
+        lo.push_back(l);
+        hi.push_back(h);
+        first.push_back(a.size());
+    }
+
+    size_t size() const { return v.size(); }
+
+    //- As numbers: per chain its speed, capsule count, then per capsule
+    //  its ends and radius
+    void pack(DynamicList<scalar>& out) const
+    {
+        for (size_t j = 0; j < size(); ++j)
+        {
+            out.append(v[j]);
+            out.append(scalar(first[j + 1] - first[j]));
+            for (size_t m = first[j]; m < first[j + 1]; ++m)
+            {
+                for (int x = 0; x < 3; ++x) out.append(a[m][x]);
+                for (int x = 0; x < 3; ++x) out.append(b[m][x]);
+                out.append(r[m]);
+            }
+        }
+    }
+
+    void unpack(const scalarList& in)
+    {
+        label i = 0;
+        while (i < in.size())
+        {
+            const double speed = in[i];
+            const label n = label(in[i + 1]);
+            i += 2;
+            Vec3 l = Vec3::Constant(GREAT), h = Vec3::Constant(-GREAT);
+            for (label m = 0; m < n; ++m, i += 7)
+            {
+                const Vec3 s(in[i], in[i + 1], in[i + 2]);
+                const Vec3 e(in[i + 3], in[i + 4], in[i + 5]);
+                a.push_back(s);
+                b.push_back(e);
+                r.push_back(in[i + 6]);
+                l = l.cwiseMin(s.cwiseMin(e) - Vec3::Constant(in[i + 6]));
+                h = h.cwiseMax(s.cwiseMax(e) + Vec3::Constant(in[i + 6]));
+            }
+            v.push_back(speed);
+            lo.push_back(l);
+            hi.push_back(h);
+            first.push_back(a.size());
+        }
+    }
+
+    //- Whether chain c (fastest point v) comes within (v + v_j) dt + gap
+    //  of chain j of the set, j's capsules shifted by s, for one j
+    bool meets
+    (
+        const capsuleSet& c, const Vec3& s, const double dt, const double gap
+    ) const
+    {
+        // (c holds the one chain)
+        for (size_t j = 0; j < size(); ++j)
+        {
+            const double reach = (c.v[0] + v[j])*dt + gap;
+            const Vec3 l = lo[j] + s, h = hi[j] + s;
+            if ((c.lo[0] - h).maxCoeff() > reach || (l - c.hi[0]).maxCoeff() > reach)
+            {
+                continue;
+            }
+            for (size_t i = 0; i < c.a.size(); ++i)
+            {
+                for (size_t m = first[j]; m < first[j + 1]; ++m)
+                {
+                    const double d = closestPoints(c.a[i], c.b[i], a[m] + s, b[m] + s).distance
+                        - c.r[i] - r[m];
+                    if (d < reach) return true;
+                }
+            }
+        }
+        return false;
+    }
+};
+
+
+// Whether chain c with fastest point v comes within (v + v_j) dt + gap of
+// a chain j of one of the sets, across each combination of the periodic
+// shifts (-1, 0, +1 times each)
+bool meetsAny
+(
+    const Chain& c,
+    const double v,
+    const capsuleSet& theirs,
+    const capsuleSet& lent,
+    const double dt,
+    const double gap,
+    const std::vector<Vec3>& shifts
+)
+{
+    capsuleSet one;
+    one.add(c, v);
+    int combinations = 1;
+    for (size_t k = 0; k < shifts.size(); ++k) combinations *= 3;
+    for (int m = 0; m < combinations; ++m)
+    {
+        Vec3 s = Vec3::Zero();
+        int code = m;
+        for (const Vec3& shift : shifts)
+        {
+            s += double(code % 3 - 1)*shift;
+            code /= 3;
+        }
+        if (theirs.meets(one, s, dt, gap) || lent.meets(one, s, dt, gap)) return true;
+    }
+    return false;
+}
+
+} // End namespace
+} // End namespace Foam
+
 // * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
 
 Foam::chainHalo::chainHalo(const fvMesh& mesh)
@@ -342,6 +489,32 @@ Foam::label Foam::chainHalo::exchange
         }
         lentOut_[q].transfer(out);
     }
+    if (chainReach())
+    {
+        // haloReach chains: a lent chain is kept here only if its capsules
+        // come within the two chains' travel and the gap of a chain
+        // advanced here (one not lent; where a neighbour lends to this
+        // processor too, the rule above: its chains are not known yet)
+        bool lentIn = false;
+        forAll(procs_, q)
+        {
+            const scalar s = (me < procs_[q]) ? lend_[q] : -lend_[q];
+            lentIn = lentIn || (lending() && s <= -0.5);
+        }
+        if (!lentIn)
+        {
+            capsuleSet advanced, none;
+            forAll(isLent, k)
+            {
+                if (!isLent[k]) advanced.add(owned[k], speed[k]);
+            }
+            forAll(isLent, k)
+            {
+                if (!isLent[k]) continue;
+                isLent[k] = meetsAny(owned[k], speed[k], advanced, none, dt, chainGap_, shifts_) ? 1 : 2;
+            }
+        }
+    }
     // the chain core's index of each owned chain (-1 - j: aside_[j])
     labelList coreOf(label(owned.size()));
     {
@@ -390,18 +563,38 @@ Foam::label Foam::chainHalo::exchange
         }
         for (const label k : lentOut_[q]) vOut[q] = max(vOut[q], speed[k]);
     }
+    // (haloReach chains: and the candidates as capsules, with their speeds;
+    // q's that come in are those it advances near this side, to which
+    // the chains lent to q are added)
+    List<capsuleSet> theirs(chainReach() ? procs_.size() : 0);
+    List<capsuleSet> lentTo(theirs.size());
     {
         PstreamBuffers bufs(Pstream::commsTypes::nonBlocking);
         forAll(procs_, q)
         {
             UOPstream os(procs_[q], bufs);
             os << vOut[q] << dGhost[q];
+            if (chainReach())
+            {
+                capsuleSet mine;
+                for (const label k : candidates[q]) mine.add(owned[k], speed[k]);
+                DynamicList<scalar> data;
+                mine.pack(data);
+                os << scalarList(data);
+                for (const label k : lentOut_[q]) lentTo[q].add(owned[k], speed[k]);
+            }
         }
         bufs.finishedSends();
         forAll(procs_, q)
         {
             UIPstream is(procs_[q], bufs);
             is >> vIn[q] >> dIn[q];
+            if (chainReach())
+            {
+                scalarList data;
+                is >> data;
+                theirs[q].unpack(data);
+            }
         }
     }
 
@@ -431,6 +624,14 @@ Foam::label Foam::chainHalo::exchange
             const label k = candidates[q][i];
             const scalar reach = base + (speed[k] + vIn[q])*dt + dOut[q] - dIn[q];
             if (!(distances[q][i] < reach)) continue;
+            if
+            (
+                chainReach()
+             && !meetsAny(owned[k], speed[k], theirs[q], lentTo[q], dt, chainGap_, shifts_)
+            )
+            {
+                continue;
+            }
             send.append(coreOf[k]);
             ids.append(ownedIds[k]);
             lent.append(0);

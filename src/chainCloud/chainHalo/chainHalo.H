@@ -126,6 +126,12 @@ class chainHalo
         scalarList lend_;
         //- Gain of balance() (0: no lending)
         scalar lendGain_ = 0;
+        //- haloReach chains (setChainReach): the gap added to the two
+        //  chains' travel within which a chain goes to a neighbour whose
+        //  chains it can meet (negative: haloReach boundary), and the
+        //  periodic shifts the pairs are tried across
+        scalar chainGap_ = -1;
+        std::vector<chainCore::Vec3> shifts_;
         //- The owned chains kept in the chain core (all but those lent
         //  farther from the chains advanced here than they can reach), and
         //  the others, set aside: copies kept up to date by refresh() (a
@@ -242,6 +248,21 @@ public:
     //  the balance, 0 for none
     void setLending(scalar gain) { lendGain_ = gain; }
     bool lending() const { return lendGain_ > 0; }
+
+    //- haloReach chains: of the chains within reach of the boundary, send
+    //  a neighbour only those whose capsules come within
+    //      (v_k + v_j) dt + gap
+    //  of one of the chains j it advances there (the chains within reach
+    //  of this side, whose capsules and speeds each processor sends its
+    //  neighbours first, and the chains lent to it), tried across every
+    //  combination of the periodic shifts (-1, 0 or +1 times each); gap
+    //  < 0: every chain within reach (haloReach boundary)
+    void setChainReach(scalar gap, const std::vector<chainCore::Vec3>& shifts)
+    {
+        chainGap_ = gap;
+        shifts_ = shifts;
+    }
+    bool chainReach() const { return chainGap_ >= 0; }
 
     //- After a step: update the chains each processor lends its
     //  neighbours for the next (exchange()) from each processor's work in
