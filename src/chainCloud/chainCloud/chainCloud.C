@@ -488,14 +488,20 @@ void Foam::chainCloud::buildPeriodic()
         if (!isA<cyclicPolyPatch>(pp)) continue;
         const cyclicPolyPatch& cpp = refCast<const cyclicPolyPatch>(pp);
         if (!cpp.owner()) continue;
-        if (cpp.size() && !cpp.separated() && !cpp.parallel())
+        // (its transform: from its faces, or in parallel, where the pair
+        // is split among processors and this one holds none of its faces,
+        // from the processorCyclic patches that refer to it; a processor
+        // with neither has none)
+        const bool known =
+            cpp.size() || cpp.separation().size() || cpp.forwardT().size();
+        if (known && !cpp.separated() && !cpp.parallel())
         {
             FatalErrorInFunction
                 << "Cyclic patch " << cpp.name() << ": only translational "
                 << "cyclics are supported by " << name() << exit(FatalError);
         }
-        // in parallel a processor may hold none of the patch's faces
-        vector shift = (cpp.separated() && cpp.size()) ? cpp.separation()[0] : Zero;
+        vector shift =
+            (cpp.separated() && cpp.separation().size()) ? cpp.separation()[0] : Zero;
         reduce(shift, maxMagSqrOp<vector>());
         if (magSqr(shift) == 0) continue;
         // the domain's extent along the shift, from the mesh points
