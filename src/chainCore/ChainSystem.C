@@ -1373,12 +1373,29 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         while (parent[a] != a) { parent[a] = parent[parent[a]]; a = parent[a]; }
         return a;
     };
+    // a row's impulse, wall speed, bound and target from its contact, and
+    // its warm start, as applyImpulse would but on the gathered speeds
+    // (both ways of taking the rows)
+    auto takeImpulses = [&](const size_t k, Row& r)
+    {
+        const Contact& c = cs[k];
+        for (int a = 0; a < NR; ++a)
+        {
+            r.lambda[a] = c.lambda(a);
+            r.vW[a] = c.vWall(a);
+        }
+        r.lo = c.lo; r.target = c.target;
+        if (warmed && memoryFound_[k])
+        {
+            addImpulse(NR, r.lambda, r.KA, r.uA, r.nA, r.KB, r.uB, r.nB);
+        }
+    };
     int dofs = keptDofs_;
     if (kept)
     {
         // the chains' speeds at the kept offsets (the same chains, taken
-        // in the same order), each row's impulse, bound and target, and
-        // the warm starts, in the order a gather applies them
+        // in the same order), then the rows' impulses in the order a
+        // gather applies them
         size_t nFlat = 0;
         for (const int ch : touched_)
         {
@@ -1387,21 +1404,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
             std::copy(u.data(), u.data() + u.size(), flat_.data() + nFlat);
             nFlat += size_t(u.size());
         }
-        for (size_t k = 0; k < nc; ++k)
-        {
-            const Contact& c = cs[k];
-            Row& r = rows[k];
-            for (int a = 0; a < NR; ++a)
-            {
-                r.lambda[a] = c.lambda(a);
-                r.vW[a] = c.vWall(a);
-            }
-            r.lo = c.lo; r.target = c.target;
-            if (warmed && memoryFound_[k])
-            {
-                addImpulse(NR, r.lambda, r.KA, r.uA, r.nA, r.KB, r.uB, r.nB);
-            }
-        }
+        for (size_t k = 0; k < nc; ++k) takeImpulses(k, rows[k]);
     }
     else
     {
@@ -1475,19 +1478,8 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
             r.nA = c.nA; r.nB = c.nB;
             const double* W = arena + offW(c, NR);
             for (int a = 0; a < NR*NR; ++a) r.W[a] = W[a];
-            for (int a = 0; a < NR; ++a)
-            {
-                r.lambda[a] = c.lambda(a);
-                r.vW[a] = c.vWall(a);
-            }
-            r.lo = c.lo; r.target = c.target;
             if (!exchange_) invert(r);
-            if (warmed && memoryFound_[k])
-            {
-                // the warm start, as applyImpulse would but on the gathered
-                // speeds, not the chains'
-                addImpulse(NR, r.lambda, r.KA, r.uA, r.nA, r.KB, r.uB, r.nB);
-            }
+            takeImpulses(k, r);
         }
 
         // With an exchange, a shared chain in contact on n > 1 processors

@@ -164,11 +164,8 @@ void Foam::chainCloud::readParameters()
         {
             Info<< "Ghosts: "
                 << (haloChains_ ? "the chains that can meet one the neighbour advances (haloReach chains)" : "every chain within reach of the boundary (haloReach boundary)")
-                << endl;
-        }
-        if (Pstream::parRun())
-        {
-            Info<< "Contacts between processors' chains resolved "
+                << nl
+                << "Contacts between processors' chains resolved "
                 << (contactsOnce_ ? "once (parallelContacts once)" : "on both sides (parallelContacts bothSides)")
                 << endl;
         }

@@ -32,20 +32,30 @@ struct capsuleSet
 
     void add(const Chain& c, const double speed)
     {
-        Vec3 l = Vec3::Constant(GREAT), h = Vec3::Constant(-GREAT);
         for (int i = 0; i < c.nSegments(); ++i)
         {
-            const Vec3 s = c.segmentStart(i), e = c.segmentEnd(i);
-            const double ri = 0.5*c.segment(i).diameter;
-            a.push_back(s);
-            b.push_back(e);
-            r.push_back(ri);
-            l = l.cwiseMin(s.cwiseMin(e) - Vec3::Constant(ri));
-            h = h.cwiseMax(s.cwiseMax(e) + Vec3::Constant(ri));
+            addCapsule(c.segmentStart(i), c.segmentEnd(i), 0.5*c.segment(i).diameter);
         }
+        endChain(speed);
+    }
+
+    //- A capsule of the chain being added, then the chain's end
+    void addCapsule(const Vec3& s, const Vec3& e, const double ri)
+    {
+        if (a.size() == first.back())
+        {
+            lo.push_back(Vec3::Constant(GREAT));
+            hi.push_back(Vec3::Constant(-GREAT));
+        }
+        a.push_back(s);
+        b.push_back(e);
+        r.push_back(ri);
+        lo.back() = lo.back().cwiseMin(s.cwiseMin(e) - Vec3::Constant(ri));
+        hi.back() = hi.back().cwiseMax(s.cwiseMax(e) + Vec3::Constant(ri));
+    }
+    void endChain(const double speed)
+    {
         v.push_back(speed);
-        lo.push_back(l);
-        hi.push_back(h);
         first.push_back(a.size());
     }
 
@@ -76,21 +86,16 @@ struct capsuleSet
             const double speed = in[i];
             const label n = label(in[i + 1]);
             i += 2;
-            Vec3 l = Vec3::Constant(GREAT), h = Vec3::Constant(-GREAT);
             for (label m = 0; m < n; ++m, i += 7)
             {
-                const Vec3 s(in[i], in[i + 1], in[i + 2]);
-                const Vec3 e(in[i + 3], in[i + 4], in[i + 5]);
-                a.push_back(s);
-                b.push_back(e);
-                r.push_back(in[i + 6]);
-                l = l.cwiseMin(s.cwiseMin(e) - Vec3::Constant(in[i + 6]));
-                h = h.cwiseMax(s.cwiseMax(e) + Vec3::Constant(in[i + 6]));
+                addCapsule
+                (
+                    Vec3(in[i], in[i + 1], in[i + 2]),
+                    Vec3(in[i + 3], in[i + 4], in[i + 5]),
+                    in[i + 6]
+                );
             }
-            v.push_back(speed);
-            lo.push_back(l);
-            hi.push_back(h);
-            first.push_back(a.size());
+            endChain(speed);
         }
     }
 
@@ -126,14 +131,13 @@ struct capsuleSet
 
 
 // Whether chain c with fastest point v comes within (v + v_j) dt + gap of
-// a chain j of one of the sets, across each combination of the periodic
-// shifts (-1, 0, +1 times each)
+// a chain j of the set, across each combination of the periodic shifts
+// (-1, 0, +1 times each)
 bool meetsAny
 (
     const Chain& c,
     const double v,
-    const capsuleSet& theirs,
-    const capsuleSet& lent,
+    const capsuleSet& set,
     const double dt,
     const double gap,
     const std::vector<Vec3>& shifts
@@ -152,7 +156,7 @@ bool meetsAny
             s += double(code % 3 - 1)*shift;
             code /= 3;
         }
-        if (theirs.meets(one, s, dt, gap) || lent.meets(one, s, dt, gap)) return true;
+        if (set.meets(one, s, dt, gap)) return true;
     }
     return false;
 }
@@ -442,10 +446,15 @@ Foam::label Foam::chainHalo::exchange
     scalarList dOut(procs_.size(), scalar(0)), dIn(procs_.size(), scalar(0));
     scalarList dGhost(procs_.size(), scalar(0));
     List<char> isLent(label(owned.size()), char(0));
+    // the chains to lend to q now (negative: q lends here)
+    auto lendTo = [&](const label q)
+    {
+        return (me < procs_[q]) ? lend_[q] : -lend_[q];
+    };
     forAll(procs_, q)
     {
         lentOut_[q].clear();
-        const scalar s = (me < procs_[q]) ? lend_[q] : -lend_[q];
+        const scalar s = lendTo(q);
         const label n = (lending() && s >= 0.5) ? label(std::lround(s)) : 0;
         if (n == 0) continue;
         const scalar far = 16*(base + 2*V*dt);
@@ -496,14 +505,10 @@ Foam::label Foam::chainHalo::exchange
         // advanced here (one not lent; where a neighbour lends to this
         // processor too, the rule above: its chains are not known yet)
         bool lentIn = false;
-        forAll(procs_, q)
-        {
-            const scalar s = (me < procs_[q]) ? lend_[q] : -lend_[q];
-            lentIn = lentIn || (lending() && s <= -0.5);
-        }
+        forAll(procs_, q) lentIn = lentIn || (lending() && lendTo(q) <= -0.5);
         if (!lentIn)
         {
-            capsuleSet advanced, none;
+            capsuleSet advanced;
             forAll(isLent, k)
             {
                 if (!isLent[k]) advanced.add(owned[k], speed[k]);
@@ -511,7 +516,7 @@ Foam::label Foam::chainHalo::exchange
             forAll(isLent, k)
             {
                 if (!isLent[k]) continue;
-                isLent[k] = meetsAny(owned[k], speed[k], advanced, none, dt, chainGap_, shifts_) ? 1 : 2;
+                isLent[k] = meetsAny(owned[k], speed[k], advanced, dt, chainGap_, shifts_) ? 1 : 2;
             }
         }
     }
@@ -567,7 +572,6 @@ Foam::label Foam::chainHalo::exchange
     // q's that come in are those it advances near this side, to which
     // the chains lent to q are added)
     List<capsuleSet> theirs(chainReach() ? procs_.size() : 0);
-    List<capsuleSet> lentTo(theirs.size());
     {
         PstreamBuffers bufs(Pstream::commsTypes::nonBlocking);
         forAll(procs_, q)
@@ -581,7 +585,6 @@ Foam::label Foam::chainHalo::exchange
                 DynamicList<scalar> data;
                 mine.pack(data);
                 os << scalarList(data);
-                for (const label k : lentOut_[q]) lentTo[q].add(owned[k], speed[k]);
             }
         }
         bufs.finishedSends();
@@ -594,6 +597,7 @@ Foam::label Foam::chainHalo::exchange
                 scalarList data;
                 is >> data;
                 theirs[q].unpack(data);
+                for (const label k : lentOut_[q]) theirs[q].add(owned[k], speed[k]);
             }
         }
     }
@@ -627,7 +631,7 @@ Foam::label Foam::chainHalo::exchange
             if
             (
                 chainReach()
-             && !meetsAny(owned[k], speed[k], theirs[q], lentTo[q], dt, chainGap_, shifts_)
+             && !meetsAny(owned[k], speed[k], theirs[q], dt, chainGap_, shifts_)
             )
             {
                 continue;
