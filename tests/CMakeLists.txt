@@ -48,6 +48,13 @@ foreach(dir ${CASE_DIRS})
     add_test(NAME case.${name}
              COMMAND bash ${dir}/run ${CMAKE_CURRENT_BINARY_DIR}/cases/${name})
     set_tests_properties(case.${name} PROPERTIES TIMEOUT 1200 LABELS case)
+    # a case run on 2 or more MPI ranks takes the machine's cores: beside
+    # another test its waiting ranks poll for the cores (two 2-rank risers
+    # at once took 350 s each against 34 s alone)
+    file(READ ${dir}/run runText)
+    if(runText MATCHES "mpirun|Allrun-parallel")
+      set_tests_properties(case.${name} PROPERTIES PROCESSORS 2)
+    endif()
   endif()
 endforeach()
 
