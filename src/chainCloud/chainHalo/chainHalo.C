@@ -258,6 +258,8 @@ void Foam::chainHalo::build()
         tris_[k].transfer(tris);
         ++k;
     }
+    grids_.setSize(procs_.size());
+    forAll(procs_, q) binFaces(q);
     send_.setSize(procs_.size());
     recvStart_.setSize(procs_.size(), 0);
     recvCount_.setSize(procs_.size(), 0);
@@ -279,6 +281,106 @@ Foam::boundBox Foam::chainHalo::reachBox(const label q, const scalar far) const
 }
 
 
+void Foam::chainHalo::binFaces(const label q)
+{
+    // each face by its centre, in cubes of the largest face's radius at
+    // least, at most 64 per direction
+    const List<faceTriangles>& fs = faceTris_[q];
+    faceGrid& g = grids_[q];
+    g.bins.clear();
+    g.n = 0;
+    g.rMax = 0;
+    if (fs.empty()) return;
+    boundBox bb;
+    for (const faceTriangles& f : fs)
+    {
+        bb.add(f.centre);
+        g.rMax = max(g.rMax, f.radius);
+    }
+    const vector span = bb.span();
+    g.h = max(g.rMax, cmptMax(span)/64);
+    if (!(g.h > 0)) g.h = 1;
+    g.origin = bb.min();
+    for (direction i = 0; i < 3; ++i)
+    {
+        g.n[i] = max(label(1), label(std::ceil(span[i]/g.h)));
+    }
+    List<DynamicList<label>> bins(g.n[0]*g.n[1]*g.n[2]);
+    forAll(fs, fi)
+    {
+        label b[3];
+        for (direction i = 0; i < 3; ++i)
+        {
+            b[i] = min(g.n[i] - 1, label(std::floor((fs[fi].centre[i] - g.origin[i])/g.h)));
+        }
+        bins[(b[2]*g.n[1] + b[1])*g.n[0] + b[0]].append(fi);
+    }
+    g.bins.setSize(bins.size());
+    forAll(bins, b) g.bins[b].transfer(bins[b]);
+}
+
+
+template<class Visit>
+bool Foam::chainHalo::forFacesNear
+(
+    const point& p,
+    const label q,
+    const scalar& d,
+    const Visit& visit
+) const
+{
+    // the bins ring by ring about p's (nearest) bin, while a bin r rings
+    // out, which lies more than (r - 1) h from p, can hold the centre of a
+    // face whose sphere comes within d (read afresh each ring) of p: within
+    // d + rMax; true as soon as visit(face) is
+    const faceGrid& g = grids_[q];
+    if (g.bins.empty()) return false;
+    label c[3];
+    for (direction i = 0; i < 3; ++i)
+    {
+        const scalar x = std::floor((p[i] - g.origin[i])/g.h);
+        c[i] = (x < 0) ? 0 : (x > scalar(g.n[i] - 1)) ? g.n[i] - 1 : label(x);
+    }
+    auto bin = [&](const label i, const label j, const label k)
+    {
+        for (const label fi : g.bins[(k*g.n[1] + j)*g.n[0] + i])
+        {
+            if (visit(faceTris_[q][fi])) return true;
+        }
+        return false;
+    };
+    const label rMax = max(g.n[0], max(g.n[1], g.n[2]));
+    for (label r = 0; r < rMax && scalar(r - 1)*g.h < d + g.rMax; ++r)
+    {
+        for (label k = max(label(0), c[2] - r); k <= min(g.n[2] - 1, c[2] + r); ++k)
+        {
+            for (label j = max(label(0), c[1] - r); j <= min(g.n[1] - 1, c[1] + r); ++j)
+            {
+                // the ring: every i where j or k is on it, else its ends
+                if (mag(k - c[2]) == r || mag(j - c[1]) == r)
+                {
+                    for
+                    (
+                        label i = max(label(0), c[0] - r);
+                        i <= min(g.n[0] - 1, c[0] + r);
+                        ++i
+                    )
+                    {
+                        if (bin(i, j, k)) return true;
+                    }
+                }
+                else
+                {
+                    if (c[0] - r >= 0 && bin(c[0] - r, j, k)) return true;
+                    if (c[0] + r < g.n[0] && bin(c[0] + r, j, k)) return true;
+                }
+            }
+        }
+    }
+    return false;
+}
+
+
 bool Foam::chainHalo::nearestFace
 (
     const point& p,
@@ -288,18 +390,39 @@ bool Foam::chainHalo::nearestFace
 ) const
 {
     const List<FixedList<point, 3>>& tris = tris_[q];
-    for (const faceTriangles& f : faceTris_[q])
-    {
-        // no point of the face is nearer than its sphere
-        if (!(mag(p - f.centre) - f.radius < d)) continue;
-        for (label t = f.first; t < f.first + f.n; ++t)
+    return forFacesNear
+    (
+        p, q, d,
+        [&](const faceTriangles& f)
         {
-            const FixedList<point, 3>& v = tris[t];
-            d = min(d, triPointRef(v[0], v[1], v[2]).nearestPoint(p).distance());
+            // no point of the face is nearer than its sphere
+            if (!(mag(p - f.centre) - f.radius < d)) return false;
+            for (label t = f.first; t < f.first + f.n; ++t)
+            {
+                const FixedList<point, 3>& v = tris[t];
+                d = min(d, triPointRef(v[0], v[1], v[2]).nearestPoint(p).distance());
+            }
+            return d < enough;
         }
-        if (d < enough) return true;
-    }
-    return false;
+    );
+}
+
+
+bool Foam::chainHalo::anyFaceWithin
+(
+    const point& p,
+    const label q,
+    const scalar d
+) const
+{
+    return forFacesNear
+    (
+        p, q, d,
+        [&](const faceTriangles& f)
+        {
+            return magSqr(p - f.centre) < sqr(d + f.radius);
+        }
+    );
 }
 
 
@@ -403,15 +526,36 @@ Foam::scalar Foam::chainHalo::distance
     scalar d = GREAT;
     if (bounds_[q].empty()) return d;
     const boundBox bb(reachBox(q, far));
+    {
+        // no point of the chain is nearer a face than its mass centre's
+        // distance from the face's sphere less its extent: a chain far from
+        // every face is passed over at the cost of one point (most chains:
+        // 9 points per 3-segment chain against every face were a tenth of
+        // a drum's halo exchange)
+        const Vec3 xm = c.massCentre();
+        scalar extent = 0;
+        for (int i = 0; i < c.nSegments(); ++i)
+        {
+            extent = max
+            (
+                extent,
+                max((c.segmentStart(i) - xm).norm(), (c.segmentEnd(i) - xm).norm())
+            );
+        }
+        if (!anyFaceWithin(point(xm.x(), xm.y(), xm.z()), q, far + extent)) return d;
+    }
+    // (from far down: the faces whose spheres lie farther are passed over,
+    // not only those farther than the nearest found so far)
+    scalar near = far;
     for (int i = 0; i < c.nSegments(); ++i)
     {
         for (const Vec3& x : {c.segmentStart(i), c.centre(i), c.segmentEnd(i)})
         {
             const point p(x.x(), x.y(), x.z());
-            if (bb.contains(p) && nearestFace(p, q, d, enough)) return d;
+            if (bb.contains(p) && nearestFace(p, q, near, enough)) return near;
         }
     }
-    return d;
+    return (near < far) ? near : d;
 }
 
 

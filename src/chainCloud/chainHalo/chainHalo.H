@@ -101,6 +101,23 @@ class chainHalo
         List<List<faceTriangles>> faceTris_;
         List<List<FixedList<point, 3>>> tris_;
 
+        //- The faces towards each neighbour binned by their centres in a
+        //  uniform grid of cubes of side h over their bounds, so that a
+        //  point's nearest face is sought ring by ring outwards from its
+        //  bin, up to the nearest found and the largest face's radius rMax
+        struct faceGrid
+        {
+            point origin = Zero;
+            scalar h = 1;
+            scalar rMax = 0;
+            FixedList<label, 3> n{{0, 0, 0}};
+            labelListList bins;
+        };
+        List<faceGrid> grids_;
+
+        //- Bin the faces towards the neighbour q
+        void binFaces(label q);
+
     //- Owned chains sent to each neighbour in the last exchange
     List<labelList> send_;
 
@@ -218,6 +235,15 @@ class chainHalo
     //  where nearer (faces whose spheres are not nearer skipped); true as
     //  soon as d < enough
     bool nearestFace(const point& p, label q, scalar& d, scalar enough) const;
+
+    //- Whether the sphere of a face towards neighbour q comes within d of p
+    bool anyFaceWithin(const point& p, label q, scalar d) const;
+
+    //- Visit the faces towards neighbour q whose spheres may come within d
+    //  of p (d read as the search goes), nearest bins first, until visit
+    //  returns true (then true)
+    template<class Visit>
+    bool forFacesNear(const point& p, label q, const scalar& d, const Visit& visit) const;
 
     //- The distance of a point from the faces towards neighbour q, GREAT
     //  if it is farther than far
