@@ -1970,9 +1970,13 @@ void Foam::chainCloud::evolve()
             system_.update();
             halo_->refresh(system_);
             // (work: in contact updates, a contact found and built costs
-            // about 36 a sub-step, a chain advanced 160: the drum's core
-            // times on 2 ranks fitted over 800 processor-steps, 21, 770
-            // and 3,400 ns, within 3.4 %)
+            // about 50 a sub-step, a chain advanced 140: the drum's core
+            // times on 2 ranks with haloReach chains fitted over 400
+            // processor-steps, an update at 20 ns (its share of the
+            // profile), a contact 1,030 ns and a chain 2,760 ns, within
+            // 4 %; the earlier 36 and 160, fitted before haloReach chains,
+            // left the processor with the denser bed 3 % slower in its core
+            // time, step after step)
             const scalar chainSteps =
                 scalar(system_.chains().size())
                *scalar(system_.statistics().totalSteps - steps0);
@@ -1980,7 +1984,7 @@ void Foam::chainCloud::evolve()
             // speed exchanges, where a processor waits for the others)
             const scalar work = (lendBy_ == "coreTime")
                 ? coreTime_ - (contactsOnce_ ? halo_->exchangeTime() : 0)
-                : contactSweeps_ + 36*contactSteps_ + 160*chainSteps;
+                : contactSweeps_ + 50*contactSteps_ + 140*chainSteps;
             halo_->balance(work, scalar(system_.chains().size()));
         }
     }
