@@ -1586,7 +1586,9 @@ void Foam::chainCloud::mergeSharedMemory(const List<scalarList>& out)
         }
     }
     memoryTaken_ = label(system_.mergeContactMemory(m));
-    memoryChecksum();
+    // (a pass over the whole memory every step: with the debug switch,
+    // DebugSwitches { chainCloud 1; }, for restart checks)
+    if (debug) memoryChecksum();
 }
 
 
@@ -2156,11 +2158,14 @@ void Foam::chainCloud::info() const
             << returnReduce(memorySent_, sumOp<label>()) << ", "
             << returnReduce(memoryTaken_, sumOp<label>())
             << " (of the neighbours' chains held before: "
-            << returnReduce(memoryHeld_, sumOp<label>()) << ")" << nl
-            << "    Contact memory entries, hashes  = "
-            << label(returnReduce(memoryEntries_, sumOp<scalar>())) << ", "
-            << label(std::fmod(returnReduce(memoryHash_[0], sumOp<scalar>()), 1048576.0)) << " "
-            << label(std::fmod(returnReduce(memoryHash_[1], sumOp<scalar>()), 1048576.0)) << nl;
+            << returnReduce(memoryHeld_, sumOp<label>()) << ")" << nl;
+        if (debug)
+        {
+            Info<< "    Contact memory entries, hashes  = "
+                << label(returnReduce(memoryEntries_, sumOp<scalar>())) << ", "
+                << label(std::fmod(returnReduce(memoryHash_[0], sumOp<scalar>()), 1048576.0)) << " "
+                << label(std::fmod(returnReduce(memoryHash_[1], sumOp<scalar>()), 1048576.0)) << nl;
+        }
         if (Pstream::nProcs() <= 8)
         {
             // which processor carries the load (a few processors: each)

@@ -190,6 +190,8 @@ private:
         //- The chain core's contact memory after the hand-over: its entries
         //  and two sums of 20-bit hashes of them (memoryChecksum), each
         //  entry named by its chains' ids, not by the processor's numbering
+        //  (with the debug switch chainCloud only: a pass over the whole
+        //  memory each step, for restart checks)
         scalar memoryEntries_ = 0;
         FixedList<scalar, 2> memoryHash_{0, 0};
         //- memoryEntries_ and memoryHash_ of the chain core's memory
