@@ -349,8 +349,8 @@ bool Foam::chainHalo::forFacesNear
         }
         return false;
     };
-    const label rMax = max(g.n[0], max(g.n[1], g.n[2]));
-    for (label r = 0; r < rMax && scalar(r - 1)*g.h < d + g.rMax; ++r)
+    const label nRings = max(g.n[0], max(g.n[1], g.n[2]));
+    for (label r = 0; r < nRings && scalar(r - 1)*g.h < d + g.rMax; ++r)
     {
         for (label k = max(label(0), c[2] - r); k <= min(g.n[2] - 1, c[2] + r); ++k)
         {
