@@ -523,15 +523,11 @@ Foam::scalar Foam::chainHalo::distance
     const scalar enough
 ) const
 {
-    scalar d = GREAT;
-    if (bounds_[q].empty()) return d;
-    const boundBox bb(reachBox(q, far));
+    if (bounds_[q].empty()) return GREAT;
     {
         // no point of the chain is nearer a face than its mass centre's
         // distance from the face's sphere less its extent: a chain far from
-        // every face is passed over at the cost of one point (most chains:
-        // 9 points per 3-segment chain against every face were a tenth of
-        // a drum's halo exchange)
+        // every face is passed over at the cost of one point, not its 9
         const Vec3 xm = c.massCentre();
         scalar extent = 0;
         for (int i = 0; i < c.nSegments(); ++i)
@@ -542,10 +538,11 @@ Foam::scalar Foam::chainHalo::distance
                 max((c.segmentStart(i) - xm).norm(), (c.segmentEnd(i) - xm).norm())
             );
         }
-        if (!anyFaceWithin(point(xm.x(), xm.y(), xm.z()), q, far + extent)) return d;
+        if (!anyFaceWithin(point(xm.x(), xm.y(), xm.z()), q, far + extent)) return GREAT;
     }
     // (from far down: the faces whose spheres lie farther are passed over,
     // not only those farther than the nearest found so far)
+    const boundBox bb(reachBox(q, far));
     scalar near = far;
     for (int i = 0; i < c.nSegments(); ++i)
     {
@@ -555,7 +552,7 @@ Foam::scalar Foam::chainHalo::distance
             if (bb.contains(p) && nearestFace(p, q, near, enough)) return near;
         }
     }
-    return (near < far) ? near : d;
+    return (near < far) ? near : GREAT;
 }
 
 
