@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <string>
 
 namespace chainCore
 {
@@ -359,9 +360,14 @@ double ChainSystem::fastestChain(int& chain, bool& finite) const
     double v = 0;
     chain = -1;
     finite = true;
+    // the speeds the last sub-step's end scanned, if nothing has touched
+    // the chains since (the same numbers: each is the chain's own
+    // maxPointSpeed at its present state)
+    const bool scanned =
+        scanValid_ && !dirty_ && !indexDirty_ && chainSpeed_.size() == chains_.size();
     for (size_t k = 0; k < chains_.size(); ++k)
     {
-        const double vi = chains_[k].maxPointSpeed();
+        const double vi = scanned ? chainSpeed_[k] : chains_[k].maxPointSpeed();
         if (!std::isfinite(vi))
         {
             if (finite) chain = int(k);
@@ -484,6 +490,25 @@ double ChainSystem::centreDisplacement2() const
     size_t k = 0;
     for (const Chain& ch : chains_) d2 = std::max(d2, displacement2(ch, k));
     return d2;
+}
+
+
+void ChainSystem::changed(const std::vector<int>& ks)
+{
+    for (const int k : ks)
+    {
+        if (k < 0 || size_t(k) >= chains_.size())
+        {
+            throw std::out_of_range("ChainSystem::changed: no chain " + std::to_string(k));
+        }
+    }
+    if (!(scanValid_ && !dirty_ && !indexDirty_))
+    {
+        scanValid_ = false;
+        return;
+    }
+    for (const int k : ks) scanChain(size_t(k));
+    if (!ks.empty()) changedSinceScan_ = true;
 }
 
 
@@ -2269,7 +2294,10 @@ double ChainSystem::substep(double hMax)
     // the speeds and displacements the last sub-step left, if nothing has
     // touched the chains since
     const bool scanned = scanValid_ && !dirty_ && !indexDirty_;
+    // (and no chain changed since: the last sub-step's contacts hold)
+    const bool untouched = scanned && !changedSinceScan_;
     scanValid_ = false;
+    changedSinceScan_ = false;
     const double hNominal = hMax;
     update();
     specApproach_.clear();
@@ -2309,12 +2337,12 @@ double ChainSystem::substep(double hMax)
         // the same ones (the pair's chains have the same speeds on both)
         const double wallHalf = pairGrowth(h, 1.0, maxWallSpeed());
         for (size_t k = 0; k < chains_.size(); ++k) chainGrow_[k] = pairGrowth(h, 1.0, chainSpeed_[k]);
-        bool reuse = scanned && candValid_ && reuseValid_ && wallHalf <= nextWallHalf_;
+        bool reuse = untouched && candValid_ && reuseValid_ && wallHalf <= nextWallHalf_;
         for (size_t k = 0; k < chains_.size() && reuse; ++k) reuse = chainGrow_[k] <= nextGrow_[k];
         // (a list the caller's changes made useless: a parallel run's
         // ghosts are set anew before every sub-step)
         if (reuse) unused_ = 0;
-        else if (reuseValid_ && !(scanned && candValid_)) ++unused_;
+        else if (reuseValid_ && !(untouched && candValid_)) ++unused_;
         reuseValid_ = false;
         if (reuse)
         {

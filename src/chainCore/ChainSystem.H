@@ -247,6 +247,15 @@ public:
 
     //- The chains (the non-const access counts as a change of their state)
     std::vector<Chain>& chains() { scanValid_ = false; return chains_; }
+    //- The chains, for a change of the motion of some of them only (not
+    //  their number or structure: a parallel run's ghosts set to their
+    //  owners' state); the caller then names them by changed(), and the
+    //  speeds and displacements scanned for the others stay
+    std::vector<Chain>& chainsToChange() { return chains_; }
+    //- Chains ks changed through chainsToChange(): their speeds and
+    //  displacements scanned again (the last sub-step's contacts are then
+    //  not taken for the next one: they were found with the old states)
+    void changed(const std::vector<int>& ks);
     const std::vector<Chain>& chains() const { return chains_; }
     std::vector<Wall>& walls() { candValid_ = false; return walls_; }
     const SystemParameters& parameters() const { return p_; }
@@ -647,6 +656,7 @@ private:
     // valid until the chains are touched from outside
     std::vector<double> chainSpeed_, chainD2_;
     bool scanValid_ = false;
+    bool changedSinceScan_ = false;     // changed() since the scan
 
     BroadPhase grid_;
     double cellSize_ = 0;

@@ -86,6 +86,69 @@ TEST(StepCache, SpeedSetBySetChainIsSeenByTheDetection)
 }
 
 
+TEST(StepCache, SpeedSetThroughChangedIsSeenByTheDetection)
+{
+    // The same through chainsToChange() and changed() (a parallel run's
+    // ghosts set to their owners' state), which rescan only the chains
+    // named: the fastest chain (the stable step's and the detection's
+    // speed) is the changed one at its new speed, and it is caught as
+    // through chains()
+    ChainSystem sys = crossing(1.2e-3);
+    const ChainSystem& cs = sys;        // (const access: the scan kept)
+    const double h = 1e-4;
+    for (int k = 0; k < 3; ++k) sys.step(h);
+    int fastest;
+    bool finite;
+    EXPECT_LT(cs.fastestChain(fastest, finite), 1e-3) << "at rest";
+    VecX u = sys.chainsToChange()[1].speeds();
+    u.setZero();
+    u(0) = 15;
+    sys.chainsToChange()[1].setSpeeds(u);
+    sys.changed({1});
+    const double v = cs.chains()[1].maxPointSpeed();
+    EXPECT_NEAR(v, 15, 1e-12);
+    EXPECT_EQ(cs.fastestChain(fastest, finite), v);
+    EXPECT_EQ(fastest, 1);
+    EXPECT_TRUE(finite);
+    EXPECT_THROW(sys.changed({2}), std::out_of_range);
+    for (int k = 0; k < 5; ++k) sys.step(h);
+    const Chain& a = cs.chains()[0];
+    const double rr = 0.5*(a.segment(1).diameter + cs.chains()[1].segment(0).diameter);
+    EXPECT_LT(cs.chains()[1].end().x() - a.centre(1).x(), -0.5*rr)
+        << "the fast chain tunnelled";
+}
+
+
+TEST(StepCache, FastestChainFromTheScanIsEachChainsOwn)
+{
+    // Between steps the fastest chain comes from the speeds the last step's
+    // end scanned: the same number, to the bit, as each chain's own
+    // maxPointSpeed now, and the same chain
+    ChainSystem sys = crossing(1.2e-3);
+    VecX u = sys.chains()[1].speeds();
+    u(0) = 3;
+    u(u.size() - 1) = 40;       // spinning
+    sys.chains()[1].setSpeeds(u);
+    for (int k = 0; k < 4; ++k)
+    {
+        sys.step(1e-5);
+        int fastest;
+        bool finite;
+        const double v = static_cast<const ChainSystem&>(sys).fastestChain(fastest, finite);
+        double vMax = 0;
+        int kMax = -1;
+        for (size_t c = 0; c < sys.chains().size(); ++c)
+        {
+            const double vc = static_cast<const ChainSystem&>(sys).chains()[c].maxPointSpeed();
+            if (vc > vMax || kMax < 0) { vMax = vc; kMax = int(c); }
+        }
+        EXPECT_EQ(v, vMax) << "step " << k;
+        EXPECT_EQ(fastest, kMax) << "step " << k;
+        EXPECT_GT(v, 3);
+    }
+}
+
+
 TEST(StepCache, ContactWorkIsEachContactsSweeps)
 {
     // A column of 12 chains on a floor (one island that sweeps many times)

@@ -982,7 +982,9 @@ void Foam::chainHalo::refresh(ChainSystem& sys, const part what) const
     // of sizes and its streams (the state before every sub-step was a
     // 68 kB stream with the loads and contact forces, which a ghost's
     // sub-step sets anew or does not change: 2.4 times the motion alone)
-    std::vector<Chain>& chains = sys.chains();
+    // (the motion of the ghosts and the chains lent out changes: the chain
+    // core scans those again, not all)
+    std::vector<Chain>& chains = sys.chainsToChange();
     refreshOut_.setSize(procs_.size());
     refreshIn_.setSize(procs_.size());
     auto held = [&](const label k) -> Chain&
@@ -1025,18 +1027,25 @@ void Foam::chainHalo::refresh(ChainSystem& sys, const part what) const
         refreshIn_[q].resize(size_t(refreshSize_[q][state ? 1 : 3]));
     }
     transfer(refreshOut_, refreshIn_);
+    std::vector<int>& changed = refreshed_;
+    changed.clear();
     forAll(procs_, q)
     {
         const double* p = refreshIn_[q].data();
         if (state)
         {
-            for (const label k : stateIn_[q]) held(k).unpackMotion(p);
+            for (const label k : stateIn_[q])
+            {
+                held(k).unpackMotion(p);
+                if (k >= 0) changed.push_back(int(k));
+            }
         }
         else
         {
             for (label k = 0; k < recvCount_[q]; ++k) chains[recvStart_[q] + k].unpackLoads(p);
         }
     }
+    sys.changed(changed);
 }
 
 

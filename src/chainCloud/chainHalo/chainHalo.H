@@ -165,6 +165,7 @@ class chainHalo
         List<std::vector<double>> out_, recv_, back_;
         //- refresh()'s messages, kept with their capacity
         mutable List<std::vector<double>> refreshOut_, refreshIn_;
+        mutable std::vector<int> refreshed_;     // (refresh: the chains it set)
         //- Their lengths, agreed with each neighbour by exchange(): of the
         //  motion and of the loads, to it and from it (checked by refresh())
         List<FixedList<label, 4>> refreshSize_;
