@@ -1827,16 +1827,20 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         std::copy(flat_.data() + speedOffset_[ch], flat_.data() + speedOffset_[ch] + u.size(), u.data());
         speedOffset_[ch] = size_t(-1);
     }
+    // the impulses back into the contacts, and the kept rows' keys, in one
+    // pass (each a pass over a million contacts out of cache)
+    const bool keep = (rowsMode == Rows::keep && !exchange_);
+    if (keep) keptKeys_.resize(nc);
     for (size_t k = 0; k < nc; ++k)
     {
-        for (int a = 0; a < NR; ++a) cs[k].lambda(a) = rows[k].lambda[a];
+        Contact& c = cs[k];
+        for (int a = 0; a < NR; ++a) c.lambda(a) = rows[k].lambda[a];
+        if (keep) keptKeys_[k] = c.key;
     }
-    if (rowsMode == Rows::keep && !exchange_)
+    if (keep)
     {
         keptRows_ = true;
         keptDofs_ = dofs;
-        keptKeys_.resize(nc);
-        for (size_t k = 0; k < nc; ++k) keptKeys_[k] = cs[k].key;
     }
     return itMax;
 }
@@ -1884,8 +1888,12 @@ void ChainSystem::warmStart
     }
     for (size_t k = 0; k < cs.size(); ++k)
     {
-        if (!found[k]) continue;
         Contact& c = cs[k];
+        if (!found[k])
+        {
+            c.lambda.setZero();     // (a list taken again may hold the last solve's)
+            continue;
+        }
         Vec3 l = *found[k];
         l(0) = std::max(l(0), c.lo);
         c.lambda = l;
@@ -2353,7 +2361,9 @@ double ChainSystem::substep(double hMax)
             // less the wall contacts behind a face that a search within
             // these gaps would not find (found by their distance from the
             // face, not their depth: a wider search holds more of them)
-            contacts_.swap(touchScratch_);
+            // (allTouch_: they are the list, the impulses and bounds of the
+            // last solve in them, which warmStart and the pass below set)
+            if (!allTouch_) contacts_.swap(touchScratch_);
             contacts_.erase
             (
                 std::remove_if
@@ -2643,26 +2653,45 @@ double ChainSystem::substep(double hMax)
         std::vector<Contact>& touching = touchScratch_;
         touching.clear();
         buildRows(contacts_);
-        for (Contact& c : contacts_)
+        auto touches = [&](const Contact& c)
         {
             const bool impact = c.gap <= touch + std::max(0.0, -c.vn0)*0.01*h;
-            if (!(impact || resting(c.gap, c.vn0))) continue;
+            if (!(impact || resting(c.gap, c.vn0))) return false;
             // (a wall contact behind a face only if the search within endGap
             // finds it: it is found by its distance from the face, not its
             // depth, and the search for the next sub-step reached farther)
-            if (ahead && c.cb < 0 && !wallKept(c, gapEnd)) continue;
-            touching.push_back(c);
+            return !(ahead && c.cb < 0 && !wallKept(c, gapEnd));
+        };
+        // all of them touch (a bed at rest): the list stays as it is, for
+        // the impacts and the next sub-step alike, without a copy of a
+        // million contacts (whose impulses the next sub-step sets anew)
+        // (each taken with target and lower bound 0, in the same pass)
+        allTouch_ = true;
+        for (Contact& c : contacts_)
+        {
+            if (!touches(c)) { allTouch_ = false; break; }
+            c.target = 0;
+            c.lo = 0;
         }
-        contacts_.swap(touching);
-        // (the whole list, for the next sub-step, in touchScratch_ now)
+        if (!allTouch_)
+        {
+            for (const Contact& c : contacts_)
+            {
+                if (!touches(c)) continue;
+                touching.push_back(c);
+                touching.back().target = 0;
+                touching.back().lo = 0;
+            }
+            contacts_.swap(touching);
+            // (the whole list, for the next sub-step, in touchScratch_ now)
+        }
         reuseValid_ = ahead;
 
-        for (Contact& c : contacts_) { c.target = 0; c.lo = 0; }
         beginShared();
         warmStart(contacts_, impactCache_);
         // all touch (a bed at rest): the rows kept for the next sub-step's
         // first solve, which takes the same contacts at this configuration
-        const Rows keep = (contacts_.size() == touchScratch_.size()) ? Rows::keep : Rows::build;
+        const Rows keep = allTouch_ ? Rows::keep : Rows::build;
         stats_.iterations += solve(contacts_, true, true, keep);
 
         // Poisson restitution: P_r = e P_c for real impacts. An impact that
@@ -2680,8 +2709,16 @@ double ChainSystem::substep(double hMax)
         const double deepOverlap = 0.9*minDiameter_;
         int nImp = 0;
         beginShared();
+        // (in the same pass: the chains in contact marked, as chainsOf
+        // does, and the deepest overlap)
+        std::vector<char>& mark = chainMark_;
+        mark.assign(chains_.size(), 0);
+        stats_.maxOverlap = 0;
         for (Contact& c : contacts_)
         {
+            mark[size_t(c.ca)] = 1;
+            if (c.nB > 0) mark[size_t(c.cb)] = 1;
+            stats_.maxOverlap = std::max(stats_.maxOverlap, -c.gap);
             if (c.gap < -deepOverlap)
             {
                 c.lo = 0;
@@ -2731,7 +2768,11 @@ double ChainSystem::substep(double hMax)
         // a chain's motion does not depend on contacts elsewhere)
         if (!contacts_.empty() || exchange_)
         {
-            chainsOf(contacts_, pseudoChains_);
+            pseudoChains_.clear();
+            for (size_t k = 0; k < mark.size(); ++k)
+            {
+                if (mark[k]) pseudoChains_.push_back(int(k));
+            }
             if (exchange_)
             {
                 // and the shared chains in a contact on another processor
@@ -2756,8 +2797,6 @@ double ChainSystem::substep(double hMax)
         stats_.nImpacts += nImp;
         stats_.totalImpacts += nImp;
         stats_.nContacts = int(contacts_.size());
-        stats_.maxOverlap = 0;
-        for (const Contact& c : contacts_) stats_.maxOverlap = std::max(stats_.maxOverlap, -c.gap);
     }
     ++stats_.totalSteps;
     ++stats_.nSubsteps;

@@ -686,6 +686,7 @@ private:
     int unused_ = 0;        // lists in a row the caller's changes made useless
     // the sub-step's contact lists, kept with their capacity
     std::vector<Contact> activeScratch_, penScratch_, touchScratch_;
+    bool allTouch_ = false;     // every contact found touched: contacts_ is the list
     std::vector<double> approachScratch_;
     mutable std::vector<Contact> sortScratch_;
     std::vector<char> chainMark_;                // chainsOf's marks
