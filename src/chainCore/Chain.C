@@ -331,6 +331,17 @@ Vec3 Chain::massCentre() const
 }
 
 
+double Chain::extent(const Vec3& xm) const
+{
+    double e = 0;
+    for (int i = 0; i < nSegments(); ++i)
+    {
+        e = std::max(e, std::max((segmentStart(i) - xm).norm(), (segmentEnd(i) - xm).norm()));
+    }
+    return e;
+}
+
+
 double Chain::jointError() const
 {
     double e = 0;

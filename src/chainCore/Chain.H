@@ -139,6 +139,10 @@ public:
         //  segment i is then v[i] + w[i] x (p - centre(i))
         void segmentVelocities(Vec3* v, Vec3* w) const;
         Vec3 massCentre() const;
+        //- The largest distance of a segment's end from the mass centre
+        //  (xm: the mass centre, when the caller has it)
+        double extent() const { return extent(massCentre()); }
+        double extent(const Vec3& xm) const;
 
         //- Fastest point of the chain (bound): max over segments of
         //  |v_centre| + |omega| L/2

@@ -217,3 +217,31 @@ TEST(MassMatrix, ContactRowsWithoutTheJacobianAreItsRows)
     }
     EXPECT_GT(planeChecked, 30);
 }
+
+
+TEST(MassMatrix, ExtentIsTheFarthestEndFromTheMassCentre)
+{
+    // A straight chain of three equal segments: the mass centre at the
+    // middle, both ends 1.5 L from it. Folded into a U (the first and the
+    // last segment turned up at right angles to the middle one, all of
+    // equal mass): the mass centre L/3 above the middle of the base, the
+    // free ends sqrt((L/2)^2 + (2L/3)^2) = 5L/6 from it, the base's corners
+    // sqrt((L/2)^2 + (L/3)^2) from it
+    const double L = 0.01;
+    Chain c = Chain::uniform(Dimension::two, 3, rod(L));
+    c.setStraight(Vec3(0, 0, 0), Vec3::UnitX());
+    EXPECT_NEAR(c.extent(), 1.5*L, 1e-15);
+    EXPECT_EQ(c.extent(), c.extent(c.massCentre()));
+    const double a = 0.5*M_PI;
+    std::vector<Quat> q =
+    {
+        Quat(Eigen::AngleAxisd(-a, Vec3::UnitZ())),     // down from the free end to the base
+        Quat::Identity(),
+        Quat(Eigen::AngleAxisd(a, Vec3::UnitZ()))       // up from the base
+    };
+    c.setConfiguration(Vec3(0, 0, 0), q);
+    EXPECT_NEAR(c.extent(), 5.0*L/6.0, 1e-15);
+    const Vec3 xm = c.massCentre();
+    EXPECT_NEAR((c.segmentStart(0) - xm).norm(), 5.0*L/6.0, 1e-15);
+    EXPECT_NEAR((c.segmentEnd(0) - xm).norm(), std::sqrt(0.25 + 1.0/9.0)*L, 1e-15);
+}

@@ -1690,12 +1690,8 @@ void Foam::chainCloud::buildSystem
         forAll(v, k)
         {
             const Chain& c = chains[k];
-            const Vec3 xm = c.massCentre();
-            for (int i = 0; i < c.nSegments(); ++i)
-            {
-                e = max(e, max((c.segmentStart(i) - xm).norm(), (c.segmentEnd(i) - xm).norm()));
-                d = max(d, c.segment(i).diameter);
-            }
+            e = max(e, c.extent());
+            for (int i = 0; i < c.nSegments(); ++i) d = max(d, c.segment(i).diameter);
             v[k] = c.maxPointSpeed();
             if (!std::isfinite(v[k])) v[k] = 0;     // the step's guard names it
         }

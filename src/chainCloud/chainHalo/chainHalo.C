@@ -529,15 +529,7 @@ Foam::scalar Foam::chainHalo::distance
         // distance from the face's sphere less its extent: a chain far from
         // every face is passed over at the cost of one point, not its 9
         const Vec3 xm = c.massCentre();
-        scalar extent = 0;
-        for (int i = 0; i < c.nSegments(); ++i)
-        {
-            extent = max
-            (
-                extent,
-                max((c.segmentStart(i) - xm).norm(), (c.segmentEnd(i) - xm).norm())
-            );
-        }
+        const scalar extent = c.extent(xm);
         if (!anyFaceWithin(point(xm.x(), xm.y(), xm.z()), q, far + extent)) return GREAT;
     }
     // (from far down: the faces whose spheres lie farther are passed over,
