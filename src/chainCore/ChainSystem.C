@@ -363,8 +363,7 @@ double ChainSystem::fastestChain(int& chain, bool& finite) const
     // the speeds the last sub-step's end scanned, if nothing has touched
     // the chains since (the same numbers: each is the chain's own
     // maxPointSpeed at its present state)
-    const bool scanned =
-        scanValid_ && !dirty_ && !indexDirty_ && chainSpeed_.size() == chains_.size();
+    const bool scanned = scanCurrent() && chainSpeed_.size() == chains_.size();
     for (size_t k = 0; k < chains_.size(); ++k)
     {
         const double vi = scanned ? chainSpeed_[k] : chains_[k].maxPointSpeed();
@@ -502,7 +501,7 @@ void ChainSystem::changed(const std::vector<int>& ks)
             throw std::out_of_range("ChainSystem::changed: no chain " + std::to_string(k));
         }
     }
-    if (!(scanValid_ && !dirty_ && !indexDirty_))
+    if (!scanCurrent())
     {
         scanValid_ = false;
         return;
@@ -2104,9 +2103,16 @@ void ChainSystem::chainsOf(const std::vector<Contact>& cs, std::vector<int>& out
         mark[size_t(c.ca)] = 1;
         if (c.nB > 0) mark[size_t(c.cb)] = 1;
     }
-    for (size_t k = 0; k < mark.size(); ++k)
+    markedChains(out);
+}
+
+
+void ChainSystem::markedChains(std::vector<int>& out) const
+{
+    out.clear();
+    for (size_t k = 0; k < chainMark_.size(); ++k)
     {
-        if (mark[k]) out.push_back(int(k));
+        if (chainMark_[k]) out.push_back(int(k));
     }
 }
 
@@ -2301,7 +2307,7 @@ double ChainSystem::substep(double hMax)
 {
     // the speeds and displacements the last sub-step left, if nothing has
     // touched the chains since
-    const bool scanned = scanValid_ && !dirty_ && !indexDirty_;
+    const bool scanned = scanCurrent();
     // (and no chain changed since: the last sub-step's contacts hold)
     const bool untouched = scanned && !changedSinceScan_;
     scanValid_ = false;
@@ -2665,20 +2671,23 @@ double ChainSystem::substep(double hMax)
         // all of them touch (a bed at rest): the list stays as it is, for
         // the impacts and the next sub-step alike, without a copy of a
         // million contacts (whose impulses the next sub-step sets anew)
-        // (each taken with target and lower bound 0, in the same pass)
-        allTouch_ = true;
-        for (Contact& c : contacts_)
+        // (each taken with target and lower bound 0, in the same pass; each
+        // contact tested once: those before the first that does not touch
+        // are taken as they are)
+        size_t first = 0;
+        for (; first < contacts_.size() && touches(contacts_[first]); ++first)
         {
-            if (!touches(c)) { allTouch_ = false; break; }
-            c.target = 0;
-            c.lo = 0;
+            contacts_[first].target = 0;
+            contacts_[first].lo = 0;
         }
+        allTouch_ = (first == contacts_.size());
         if (!allTouch_)
         {
-            for (const Contact& c : contacts_)
+            touching.assign(contacts_.begin(), contacts_.begin() + long(first));
+            for (size_t k = first + 1; k < contacts_.size(); ++k)
             {
-                if (!touches(c)) continue;
-                touching.push_back(c);
+                if (!touches(contacts_[k])) continue;
+                touching.push_back(contacts_[k]);
                 touching.back().target = 0;
                 touching.back().lo = 0;
             }
@@ -2768,11 +2777,7 @@ double ChainSystem::substep(double hMax)
         // a chain's motion does not depend on contacts elsewhere)
         if (!contacts_.empty() || exchange_)
         {
-            pseudoChains_.clear();
-            for (size_t k = 0; k < mark.size(); ++k)
-            {
-                if (mark[k]) pseudoChains_.push_back(int(k));
-            }
+            markedChains(pseudoChains_);
             if (exchange_)
             {
                 // and the shared chains in a contact on another processor

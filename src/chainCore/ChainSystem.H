@@ -585,6 +585,11 @@ private:
     void handContactForces(size_t k);
     //- The chains of the contacts cs, sorted, each once
     void chainsOf(const std::vector<Contact>& cs, std::vector<int>& out);
+    //- The chains marked in chainMark_, in ascending order, into out
+    void markedChains(std::vector<int>& out) const;
+    //- The speeds and displacements scanned (chainSpeed_, chainD2_) are
+    //  those of the chains as they are now
+    bool scanCurrent() const { return scanValid_ && !dirty_ && !indexDirty_; }
     double detectionGap(double h, double vMax) const;
     //- Half a pair's detection gap for a chain (or wall) whose fastest
     //  point moves at v, in a step h: factor v h + (g h^2 + d_min/10)/2
