@@ -9,7 +9,9 @@
 #include "UIPstream.H"
 #include "UOPstream.H"
 #include "triPointRef.H"
+#include <array>
 #include <chrono>
+#include <set>
 
 using namespace chainCore;
 
@@ -249,11 +251,27 @@ void Foam::chainHalo::build()
             t.n = tris.size() - t.first;
             ft.append(t);
         };
+        // (a face of ours towards q is one of q's own too, its points
+        // reversed: once, as ours; on 2 processors every one of q's, which
+        // doubled the distances' work)
+        auto corners = [](const UList<point>& fp)
+        {
+            std::vector<std::array<scalar, 3>> c(size_t(fp.size()));
+            forAll(fp, i) c[size_t(i)] = {fp[i].x(), fp[i].y(), fp[i].z()};
+            std::sort(c.begin(), c.end());
+            return c;
+        };
+        std::set<std::vector<std::array<scalar, 3>>> ours;
         for (const label facei : faces_[k])
         {
-            addFace(pointField(fs[facei].points(pts)));
+            const pointField fp(fs[facei].points(pts));
+            addFace(fp);
+            ours.insert(corners(fp));
         }
-        for (const pointField& f : theirFaces_[k]) addFace(f);
+        for (const pointField& f : theirFaces_[k])
+        {
+            if (!ours.count(corners(f))) addFace(f);
+        }
         faceTris_[k].transfer(ft);
         tris_[k].transfer(tris);
         ++k;
@@ -408,24 +426,6 @@ bool Foam::chainHalo::nearestFace
 }
 
 
-bool Foam::chainHalo::anyFaceWithin
-(
-    const point& p,
-    const label q,
-    const scalar d
-) const
-{
-    return forFacesNear
-    (
-        p, q, d,
-        [&](const faceTriangles& f)
-        {
-            return magSqr(p - f.centre) < sqr(d + f.radius);
-        }
-    );
-}
-
-
 Foam::scalar Foam::chainHalo::pointDistance
 (
     const point& p,
@@ -524,26 +524,56 @@ Foam::scalar Foam::chainHalo::distance
 ) const
 {
     if (bounds_[q].empty()) return GREAT;
-    {
-        // no point of the chain is nearer a face than its mass centre's
-        // distance from the face's sphere less its extent: a chain far from
-        // every face is passed over at the cost of one point, not its 9
-        const Vec3 xm = c.massCentre();
-        const scalar extent = c.extent(xm);
-        if (!anyFaceWithin(point(xm.x(), xm.y(), xm.z()), q, far + extent)) return GREAT;
-    }
-    // (from far down: the faces whose spheres lie farther are passed over,
-    // not only those farther than the nearest found so far)
+    // the chain's points (its segments' ends and centres) within the faces'
+    // bounds grown by far (a point outside is farther from every face)
     const boundBox bb(reachBox(q, far));
-    scalar near = far;
+    FixedList<point, 48> small;
+    DynamicList<point> large;
+    const label nPoints = 3*c.nSegments();
+    point* p = (nPoints <= small.size()) ? small.begin() : (large.setSize(nPoints), large.begin());
+    label np = 0;
     for (int i = 0; i < c.nSegments(); ++i)
     {
         for (const Vec3& x : {c.segmentStart(i), c.centre(i), c.segmentEnd(i)})
         {
-            const point p(x.x(), x.y(), x.z());
-            if (bb.contains(p) && nearestFace(p, q, near, enough)) return near;
+            const point y(x.x(), x.y(), x.z());
+            if (bb.contains(y)) p[np++] = y;
         }
     }
+    if (np == 0) return GREAT;
+    // one search of the faces about the mass centre for all the points:
+    // every point lies within the chain's extent e of it, so a face nearer
+    // a point than the nearest found so far (d) has its centre within
+    // d + e + its radius of the mass centre, and a face whose sphere is
+    // farther than d from a point is passed over for it (the same faces'
+    // triangles for each point as a search from each point in turn, and
+    // the same smallest distance: a third of the searches' time)
+    const Vec3 xm = c.massCentre();
+    const point pm(xm.x(), xm.y(), xm.z());
+    const scalar extent = c.extent(xm);
+    const List<FixedList<point, 3>>& tris = tris_[q];
+    scalar near = far;
+    scalar reach = far + extent;
+    forFacesNear
+    (
+        pm, q, reach,
+        [&](const faceTriangles& f)
+        {
+            if (!(mag(pm - f.centre) - f.radius < reach)) return false;
+            for (label k = 0; k < np; ++k)
+            {
+                if (!(mag(p[k] - f.centre) - f.radius < near)) continue;
+                for (label t = f.first; t < f.first + f.n; ++t)
+                {
+                    const FixedList<point, 3>& v = tris[t];
+                    near = min(near, triPointRef(v[0], v[1], v[2]).nearestPoint(p[k]).distance());
+                }
+                if (near < enough) return true;
+            }
+            reach = near + extent;
+            return false;
+        }
+    );
     return (near < far) ? near : GREAT;
 }
 
@@ -584,6 +614,9 @@ Foam::label Foam::chainHalo::exchange
     {
         return (me < procs_[q]) ? lend_[q] : -lend_[q];
     };
+    // (per neighbour lent to: the chains within far of the boundary, by
+    // their distances, nearest first)
+    List<DynamicList<std::pair<scalar, label>>> nearOf(procs_.size());
     forAll(procs_, q)
     {
         lentOut_[q].clear();
@@ -609,6 +642,7 @@ Foam::label Foam::chainHalo::exchange
             if (d < far) near.append({d, label(k)});
         }
         std::sort(near.begin(), near.end());
+        nearOf[q] = near;
         DynamicList<std::pair<scalar, label>> lent(n);
         dGhost[q] = far;
         label i = 0;
@@ -641,10 +675,35 @@ Foam::label Foam::chainHalo::exchange
         forAll(procs_, q) lentIn = lentIn || (lending() && lendTo(q) <= -0.5);
         if (!lentIn)
         {
+            // (the chains advanced here that can meet one lent to q: their
+            // mass centres within 2 base + 2 V dt + the gap of its, so
+            // within dOut + that of the boundary with q, a distance from a
+            // set changing no faster than the point; all of them where that
+            // is beyond the distances known, far, or with periodic images)
+            const scalar meet = 2*base + 2*V*dt + chainGap_;
+            const scalar far = 16*(base + 2*V*dt);
+            bool all = !shifts_.empty();
+            forAll(procs_, q)
+            {
+                if (!lentOut_[q].empty() && !(dOut[q] + meet < far)) all = true;
+            }
+            List<char> near(isLent.size(), char(all));
+            if (!all)
+            {
+                forAll(procs_, q)
+                {
+                    if (lentOut_[q].empty()) continue;
+                    for (const auto& e : nearOf[q])
+                    {
+                        if (!(e.first < dOut[q] + meet)) break;
+                        near[e.second] = 1;
+                    }
+                }
+            }
             capsuleSet advanced;
             forAll(isLent, k)
             {
-                if (!isLent[k]) advanced.add(owned[k], speed[k]);
+                if (!isLent[k] && near[k]) advanced.add(owned[k], speed[k]);
             }
             forAll(isLent, k)
             {

@@ -87,7 +87,8 @@ class chainHalo
     List<List<pointField>> theirFaces_;
     List<boundBox> bounds_;
 
-        //- The faces towards each neighbour (ours and theirs), as the
+        //- The faces towards each neighbour (ours, and those of its own not among
+        //  ours: a face of ours towards it is one of its own, reversed), as the
         //  triangles face::nearestPoint uses (a triangle as it is, a larger
         //  face fanned about its centre), each face with the sphere about
         //  its centre that holds it: a point farther from a face than the
@@ -237,9 +238,6 @@ class chainHalo
     //  soon as d < enough
     bool nearestFace(const point& p, label q, scalar& d, scalar enough) const;
 
-    //- Whether the sphere of a face towards neighbour q comes within d of p
-    bool anyFaceWithin(const point& p, label q, scalar d) const;
-
     //- Visit the faces towards neighbour q whose spheres may come within d
     //  of p (d read as the search goes), nearest bins first, until visit
     //  returns true (then true)
@@ -252,7 +250,8 @@ class chainHalo
 
     //- The smallest distance of the chain's segment ends and centres from
     //  the faces towards neighbour q, GREAT if none is within far; the
-    //  first found within enough (< far) is returned at once
+    //  first found within enough (< far) is returned at once (one search
+    //  of the faces about its mass centre for all its points)
     scalar distance
     (
         const chainCore::Chain& c,
