@@ -161,7 +161,19 @@ void ChainSystem::replaceChains
             newOf[o] = int(k);
         }
     }
-    // segment (or wall) number, old to new; false: not kept
+    // segment (or wall) number, old to new; false: not kept (the old
+    // segments' new numbers in a table, once: a search of the chains' first
+    // segments for each end of each key was most of the remapping)
+    constexpr uint64_t gone = uint64_t(-1);
+    std::vector<uint64_t> segNew(oldN, gone);
+    for (size_t c = 0; c < chains_.size(); ++c)
+    {
+        if (newOf[c] < 0) continue;
+        for (uint64_t s = oldFirst[c]; s < oldFirst[c + 1]; ++s)
+        {
+            segNew[s] = newFirst[size_t(newOf[c])] + (s - oldFirst[c]);
+        }
+    }
     auto mapNumber = [&](uint64_t s, uint64_t& out)
     {
         if (s >= oldN)
@@ -171,13 +183,8 @@ void ChainSystem::replaceChains
             out = newN + w;
             return true;
         }
-        const size_t c = size_t
-        (
-            std::upper_bound(oldFirst.begin(), oldFirst.end(), s) - oldFirst.begin() - 1
-        );
-        if (newOf[c] < 0) return false;
-        out = newFirst[newOf[c]] + (s - oldFirst[c]);
-        return true;
+        out = segNew[s];
+        return out != gone;
     };
     auto remap = [&](KeyCache& m)
     {
