@@ -1667,6 +1667,8 @@ void Foam::chainCloud::buildSystem
 {
     // the chain core's chains: the parcels' in order, then (in parallel)
     // the ghosts of the neighbours' chains near the processor boundaries
+    // (the last step's stored chains are about to go: advancedChain)
+    storedAt_.clear();
     std::vector<Chain> chains;
     chains.reserve(parcels.size());
     DynamicList<label> ids(parcels.size());
@@ -1989,11 +1991,14 @@ void Foam::chainCloud::evolve()
     nSubsteps_ = system_.statistics().totalSteps - steps0;
     maxJointError_ = system_.maxJointError();
 
+    storedAt_.clear();
+    storedAt_.resize(2*parcels.size() + 1);
     forAll(parcels, k)
     {
         const label i = coreOf_[k];
         const Chain& c = (i >= 0) ? system_.chains()[i] : halo_->aside()[size_t(-1 - i)];
         parcels[k]->storeChain(c);
+        storedAt_.set(parcels[k]->chainId(), k);
         parcels[k]->displacement() = toVector(c.massCentre()) - parcels[k]->position();
         if (twoD()) parcels[k]->displacement().z() = 0;
     }
@@ -2090,6 +2095,15 @@ Foam::Map<Foam::List<Type>> Foam::chainCloud::bySegment
         }
     }
     return t;
+}
+
+
+const chainCore::Chain* Foam::chainCloud::advancedChain(const label chainId) const
+{
+    const auto it = storedAt_.cfind(chainId);
+    if (!it.found()) return nullptr;
+    const label i = coreOf_[it.val()];
+    return (i >= 0) ? &system_.chains()[i] : &halo_->aside()[size_t(-1 - i)];
 }
 
 

@@ -179,6 +179,9 @@ private:
         //  buildSystem's parcels; -1 - j: lent and set aside, the halo's
         //  aside()[j]) and the owned chains in the core (before the ghosts)
         labelList coreOf_;
+        //- Each parcel's place in buildSystem's parcels by its chain's id,
+        //  from its chain's store at the end of evolve (advancedChain)
+        Map<label> storedAt_;
         label nCoreOwned_ = 0;
         label nGhosts_;
         //- Parallel runs: the contact memory entries sent to the
@@ -307,6 +310,14 @@ public:
         scalar zMid() const { return zMid_; }
         chainCore::ChainSystem& system() { return system_; }
         const chainCore::ChainSystem& system() const { return system_; }
+
+        //- The chain of the last evolve as stored into its parcel (the
+        //  chain core's, or lent and set aside the halo's), by the chain's
+        //  id: what the parcel's makeChain would build, without building
+        //  it (the cloud functions' samples of every chain each step);
+        //  nullptr for a chain not stored here since (injected, or come
+        //  from another processor)
+        const chainCore::Chain* advancedChain(label chainId) const;
 
         //- Contacts of the last chain-core step per segment of each owned
         //  chain, by chain id (chainCore::ChainSystem::contactCounts); a

@@ -4,6 +4,7 @@
 
 #include "decompositionWeights.H"
 #include "chainCloud.H"
+#include <memory>
 #include "volFields.H"
 #include "zeroGradientFvPatchFields.H"
 #include "addToRunTimeSelectionTable.H"
@@ -78,7 +79,12 @@ Foam::chainCloudFunctions::decompositionWeights::cost() const
     );
     for (const chainParcel& p : owner_)
     {
-        const chainCore::Chain c = p.makeChain(owner_.dimension());
+        // (the chain as the cloud advanced it, or its parcel's if it came
+        // since: the same chain, not built anew for every chain each step)
+        const chainCore::Chain* stored = owner_.advancedChain(p.chainId());
+        std::unique_ptr<chainCore::Chain> made;
+        if (!stored) made.reset(new chainCore::Chain(p.makeChain(owner_.dimension())));
+        const chainCore::Chain& c = stored ? *stored : *made;
         const auto cc = contacts.cfind(p.chainId());
         const auto cw = work.cfind(p.chainId());
         for (int i = 0; i < c.nSegments(); ++i)

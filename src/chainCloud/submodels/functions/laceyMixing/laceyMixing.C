@@ -4,6 +4,7 @@
 
 #include "laceyMixing.H"
 #include "chainCloud.H"
+#include <memory>
 #include "addToRunTimeSelectionTable.H"
 #include "OSspecific.H"
 
@@ -73,7 +74,10 @@ Foam::scalar Foam::chainCloudFunctions::laceyMixing::index
     for (const chainParcel& p : owner_)
     {
         const label colour = min(max(p.typeId(), label(0)), nC - 1);
-        const chainCore::Chain c = p.makeChain(owner_.dimension());
+        const chainCore::Chain* stored = owner_.advancedChain(p.chainId());
+        std::unique_ptr<chainCore::Chain> made;
+        if (!stored) made.reset(new chainCore::Chain(p.makeChain(owner_.dimension())));
+        const chainCore::Chain& c = stored ? *stored : *made;
         if (bySegments_)
         {
             for (label s = 0; s < c.nSegments(); ++s) addSample(c.centre(s), colour);
