@@ -56,6 +56,51 @@ namespace
     // id and segment of b (-1 - the wall's index for a wall), feature,
     // value
     constexpr Foam::label memoryEntrySize = 9;
+
+    // Values reduced over the processors together, each by its own
+    // operation: one round of messages for the step's report, which took
+    // some thirty (labels as scalars, exact; a sum combines the
+    // processors' values in the order a reduction of it alone does, so
+    // every value is the same to the bit)
+    class reductions
+    {
+        Foam::DynamicList<Foam::scalar> v_;
+        Foam::DynamicList<char> op_;      // 0 sum, 1 min, 2 max
+        Foam::label add(const Foam::scalar x, const char op)
+        {
+            v_.append(x);
+            op_.append(op);
+            return v_.size() - 1;
+        }
+    public:
+        Foam::label sum(const Foam::scalar x) { return add(x, 0); }
+        Foam::label min(const Foam::scalar x) { return add(x, 1); }
+        Foam::label max(const Foam::scalar x) { return add(x, 2); }
+        void reduce()
+        {
+            if (!Foam::Pstream::parRun()) return;
+            const Foam::List<char> op(op_);
+            Foam::scalarList v(v_);
+            Foam::reduce
+            (
+                v,
+                [&op](const Foam::scalarList& a, const Foam::scalarList& b)
+                {
+                    Foam::scalarList c(a);
+                    forAll(c, i)
+                    {
+                        c[i] = (op[i] == 0) ? a[i] + b[i]
+                             : (op[i] == 1) ? Foam::min(a[i], b[i])
+                             : Foam::max(a[i], b[i]);
+                    }
+                    return c;
+                }
+            );
+            v_ = v;
+        }
+        Foam::scalar operator[](const Foam::label i) const { return v_[i]; }
+        Foam::label label(const Foam::label i) const { return Foam::label(v_[i]); }
+    };
 }
 
 
@@ -2123,52 +2168,75 @@ Foam::chainCloud::segmentWork() const
 
 void Foam::chainCloud::info() const
 {
-    const chainLedger::entry e = inDomain();
+    // (every reduction of the report in one: reductions)
+    chainLedger::entry e;
+    e.n = size();
+    for (const chainParcel& p : *this) e.m += p.mass();
     scalar KE = 0;
     for (label k = 0; k < nCoreOwned_; ++k) KE += system_.chains()[k].kineticEnergy();
     if (halo_.valid())
     {
         for (const Chain& c : halo_->aside()) KE += c.kineticEnergy();
     }
-    reduce(KE, sumOp<scalar>());
+    const bool halo = halo_.valid();
+    reductions r;
+    const label iN = r.sum(e.n), iM = r.sum(e.m), iKE = r.sum(KE);
+    const label iSub = r.max(nSubsteps_), iIt = r.max(nIterations_);
+    const label iCon = r.sum(nContacts_);
+    const label iOver = r.max(maxOverlap_), iJoint = r.max(maxJointError_);
+    const label iWall = r.sum(nCentresAtWall_);
+    label iOwned = 0, iGhost = 0, iCore = 0, iSweep = 0, iBuild = 0, iSync = 0;
+    label iMem = 0, iLent = 0, iEx = 0;
+    if (halo)
+    {
+        iOwned = r.min(nOwned_); r.max(nOwned_);
+        iGhost = r.min(nGhosts_); r.max(nGhosts_);
+        iCore = r.min(coreTime_); r.max(coreTime_);
+        iSweep = r.min(contactSweeps_); r.max(contactSweeps_);
+        iBuild = r.max(buildTime_); r.max(syncTime_);
+        iSync = iBuild + 1;
+        iMem = r.sum(memorySent_); r.sum(memoryTaken_); r.sum(memoryHeld_);
+        if (halo_->lending())
+        {
+            iLent = r.max(halo_->nLentOut()); r.max(halo_->nLentIn());
+        }
+        if (contactsOnce_)
+        {
+            const scalar t = halo_->exchangeTime();
+            iEx = r.max(halo_->nExchanges()); r.min(t); r.max(t);
+        }
+    }
+    r.reduce();
+    e.n = r.label(iN);
+    e.m = r[iM];
     Info<< "Cloud: " << name() << nl
         << "    Chains in system                = " << e.n << nl
         << "    Mass in system                  = " << e.m << nl
-        << "    Kinetic energy                  = " << KE << nl
+        << "    Kinetic energy                  = " << r[iKE] << nl
         << "    Sub-steps, solver sweeps        = "
-        << returnReduce(nSubsteps_, maxOp<label>()) << ", "
-        << returnReduce(nIterations_, maxOp<label>()) << nl
-        << "    Contacts (max per sub-step)     = "
-        << returnReduce(nContacts_, sumOp<label>()) << nl
+        << r.label(iSub) << ", " << r.label(iIt) << nl
+        << "    Contacts (max per sub-step)     = " << r.label(iCon) << nl
         << "    Max overlap / joint gap         = "
-        << returnReduce(maxOverlap_, maxOp<scalar>()) << " m, "
-        << returnReduce(maxJointError_, maxOp<scalar>()) << " L" << nl
-        << "    Centres stopped at walls (total) = "
-        << returnReduce(nCentresAtWall_, sumOp<label>()) << nl;
-    if (halo_.valid())
+        << r[iOver] << " m, " << r[iJoint] << " L" << nl
+        << "    Centres stopped at walls (total) = " << r.label(iWall) << nl;
+    if (halo)
     {
         // load balance: chains owned and ghost copies held per processor
         Info<< "    Chains owned per processor      = "
-            << returnReduce(nOwned_, minOp<label>()) << " - "
-            << returnReduce(nOwned_, maxOp<label>()) << nl
+            << r.label(iOwned) << " - " << r.label(iOwned + 1) << nl
             << "    Ghost chains per processor      = "
-            << returnReduce(nGhosts_, minOp<label>()) << " - "
-            << returnReduce(nGhosts_, maxOp<label>()) << nl
+            << r.label(iGhost) << " - " << r.label(iGhost + 1) << nl
             << "    Chain core time per processor   = "
-            << returnReduce(coreTime_, minOp<scalar>()) << " - "
-            << returnReduce(coreTime_, maxOp<scalar>()) << " s of "
+            << r[iCore] << " - " << r[iCore + 1] << " s of "
             << cpuTime_ << " s" << nl
             << "    Contact sweeps per processor    = "
-            << returnReduce(contactSweeps_, minOp<scalar>()) << " - "
-            << returnReduce(contactSweeps_, maxOp<scalar>()) << nl
+            << r[iSweep] << " - " << r[iSweep + 1] << nl
             << "    Build, between sub-steps [s]    = "
-            << returnReduce(buildTime_, maxOp<scalar>()) << ", "
-            << returnReduce(syncTime_, maxOp<scalar>()) << nl
+            << r[iBuild] << ", " << r[iSync] << nl
             << "    Contact memory sent, taken      = "
-            << returnReduce(memorySent_, sumOp<label>()) << ", "
-            << returnReduce(memoryTaken_, sumOp<label>())
+            << r.label(iMem) << ", " << r.label(iMem + 1)
             << " (of the neighbours' chains held before: "
-            << returnReduce(memoryHeld_, sumOp<label>()) << ")" << nl;
+            << r.label(iMem + 2) << ")" << nl;
         if (debug)
         {
             Info<< "    Contact memory entries, hashes  = "
@@ -2187,18 +2255,15 @@ void Foam::chainCloud::info() const
         if (halo_->lending())
         {
             Info<< "    Chains lent, borrowed per proc. = "
-                << returnReduce(halo_->nLentOut(), maxOp<label>()) << ", "
-                << returnReduce(halo_->nLentIn(), maxOp<label>()) << nl;
+                << r.label(iLent) << ", " << r.label(iLent + 1) << nl;
         }
         if (contactsOnce_)
         {
             // the speed exchanges within the solves (parallelContacts once),
             // the wait for the other processors included
-            const scalar t = halo_->exchangeTime();
             Info<< "    Speed exchanges, time per proc. = "
-                << returnReduce(halo_->nExchanges(), maxOp<label>()) << ", "
-                << returnReduce(t, minOp<scalar>()) << " - "
-                << returnReduce(t, maxOp<scalar>()) << " s" << nl;
+                << r.label(iEx) << ", " << r[iEx + 1] << " - " << r[iEx + 2]
+                << " s" << nl;
         }
     }
     else
