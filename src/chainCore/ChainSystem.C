@@ -248,13 +248,15 @@ size_t ChainSystem::mergeContactMemory(const ContactMemory& m)
 {
     // (a key inserted twice keeps its first value: the own one)
     size_t taken = 0;
+    // (appended and merged in place: the same as a cache rebuilt from the
+    // whole memory and the extra, without copying the whole each step for
+    // the few entries handed over)
     auto merge = [&](KeyCache& c, const std::vector<std::pair<uint64_t, Vec3>>& extra)
     {
         if (extra.empty()) return;
         const size_t before = c.size();
-        std::vector<KeyCache::Entry> all(c.begin(), c.end());
-        all.insert(all.end(), extra.begin(), extra.end());
-        c = KeyCache(all.begin(), all.end());
+        for (const auto& e : extra) c.insert(e.first, e.second);
+        c.finish();
         taken += c.size() - before;
     };
     merge(specCache_, m.speculative);

@@ -1526,10 +1526,14 @@ Foam::List<Foam::scalarList> Foam::chainCloud::sharedMemory
     }
     const std::vector<uint64_t> first = firstSegments(old);
     const uint64_t nSeg = first.back();
-    auto chainOf = [&](const uint64_t s)
+    // (each segment's chain from a table, not a search of the first
+    // segments for each end of each entry)
+    std::vector<label> chainOfSegment(static_cast<size_t>(nSeg), label(0));
+    for (size_t c = 0; c + 1 < first.size(); ++c)
     {
-        return label(std::upper_bound(first.begin(), first.end(), s) - first.begin() - 1);
-    };
+        for (uint64_t s = first[c]; s < first[c + 1]; ++s) chainOfSegment[size_t(s)] = label(c);
+    }
+    auto chainOf = [&](const uint64_t s) { return chainOfSegment[size_t(s)]; };
     List<DynamicList<scalar>> out(nq);
     // (the chain core's memory visited in place: a copy of it all each
     // step, for the few entries near the boundaries, was most of this)
