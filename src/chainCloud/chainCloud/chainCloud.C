@@ -1364,11 +1364,18 @@ Foam::chainCloud::~chainCloud()
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
 
-Foam::chainLedger::entry Foam::chainCloud::inDomain() const
+Foam::chainLedger::entry Foam::chainCloud::localInDomain() const
 {
     chainLedger::entry e;
     e.n = size();
     for (const chainParcel& p : *this) e.m += p.mass();
+    return e;
+}
+
+
+Foam::chainLedger::entry Foam::chainCloud::inDomain() const
+{
+    chainLedger::entry e = localInDomain();
     reduce(e.n, sumOp<label>());
     reduce(e.m, sumOp<scalar>());
     return e;
@@ -2040,7 +2047,7 @@ void Foam::chainCloud::evolve()
     nSubsteps_ = system_.statistics().totalSteps - steps0;
     maxJointError_ = system_.maxJointError();
 
-    storedAt_.clear();
+    // (buildSystem emptied storedAt_)
     storedAt_.resize(2*parcels.size() + 1);
     forAll(parcels, k)
     {
@@ -2156,6 +2163,18 @@ const chainCore::Chain* Foam::chainCloud::advancedChain(const label chainId) con
 }
 
 
+const chainCore::Chain& Foam::chainCloud::chainOf
+(
+    const chainParcel& p,
+    std::unique_ptr<chainCore::Chain>& made
+) const
+{
+    if (const Chain* c = advancedChain(p.chainId())) return *c;
+    made.reset(new Chain(p.makeChain(dim_)));
+    return *made;
+}
+
+
 Foam::Map<Foam::labelList>
 Foam::chainCloud::segmentContacts() const
 {
@@ -2173,9 +2192,7 @@ Foam::chainCloud::segmentWork() const
 void Foam::chainCloud::info() const
 {
     // (every reduction of the report in one: reductions)
-    chainLedger::entry e;
-    e.n = size();
-    for (const chainParcel& p : *this) e.m += p.mass();
+    chainLedger::entry e = localInDomain();
     scalar KE = 0;
     for (label k = 0; k < nCoreOwned_; ++k) KE += system_.chains()[k].kineticEnergy();
     if (halo_.valid())

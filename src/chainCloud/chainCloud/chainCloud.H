@@ -61,6 +61,7 @@ SourceFiles
 #include "chainLedger.H"
 #include "chainHalo.H"
 #include "IOdictionary.H"
+#include <memory>
 #include "fvMesh.H"
 #include "PtrList.H"
 #include "clockTime.H"
@@ -319,6 +320,14 @@ public:
         //  from another processor)
         const chainCore::Chain* advancedChain(label chainId) const;
 
+        //- Parcel p's chain: advancedChain, or else built from the parcel
+        //  into made (which holds it while the caller uses it)
+        const chainCore::Chain& chainOf
+        (
+            const chainParcel& p,
+            std::unique_ptr<chainCore::Chain>& made
+        ) const;
+
         //- Contacts of the last chain-core step per segment of each owned
         //  chain, by chain id (chainCore::ChainSystem::contactCounts); a
         //  chain lent out (lendChains) has those of its borrower, which
@@ -375,6 +384,9 @@ public:
 
         //- Mass and number of chains in the domain (global)
         chainLedger::entry inDomain() const;
+
+        //- This processor's part of inDomain (not reduced)
+        chainLedger::entry localInDomain() const;
 
         //- Output directory of cloud functions and the ledger
         fileName outputDir(const word& name) const;

@@ -527,10 +527,10 @@ Foam::scalar Foam::chainHalo::distance
     // the chain's points (its segments' ends and centres) within the faces'
     // bounds grown by far (a point outside is farther from every face)
     const boundBox bb(reachBox(q, far));
-    FixedList<point, 48> small;
-    DynamicList<point> large;
     const label nPoints = 3*c.nSegments();
-    point* p = (nPoints <= small.size()) ? small.begin() : (large.setSize(nPoints), large.begin());
+    FixedList<point, 48> small;
+    std::vector<point> large(nPoints > small.size() ? size_t(nPoints) : 0);
+    point* p = large.empty() ? small.begin() : large.data();
     label np = 0;
     for (int i = 0; i < c.nSegments(); ++i)
     {
@@ -617,13 +617,13 @@ Foam::label Foam::chainHalo::exchange
     // (per neighbour lent to: the chains within far of the boundary, by
     // their distances, nearest first)
     List<DynamicList<std::pair<scalar, label>>> nearOf(procs_.size());
+    const scalar far = 16*(base + 2*V*dt);
     forAll(procs_, q)
     {
         lentOut_[q].clear();
         const scalar s = lendTo(q);
         const label n = (lending() && s >= 0.5) ? label(std::lround(s)) : 0;
         if (n == 0) continue;
-        const scalar far = 16*(base + 2*V*dt);
         auto third = [&](const label k)
         {
             const scalar reach = 2*(base + (speed[k] + V)*dt);
@@ -633,7 +633,7 @@ Foam::label Foam::chainHalo::exchange
             }
             return false;
         };
-        DynamicList<std::pair<scalar, label>> near;
+        DynamicList<std::pair<scalar, label>>& near = nearOf[q];
         for (size_t k = 0; k < owned.size(); ++k)
         {
             if (isLent[label(k)]) continue;
@@ -642,7 +642,6 @@ Foam::label Foam::chainHalo::exchange
             if (d < far) near.append({d, label(k)});
         }
         std::sort(near.begin(), near.end());
-        nearOf[q] = near;
         DynamicList<std::pair<scalar, label>> lent(n);
         dGhost[q] = far;
         label i = 0;
@@ -681,7 +680,6 @@ Foam::label Foam::chainHalo::exchange
             // set changing no faster than the point; all of them where that
             // is beyond the distances known, far, or with periodic images)
             const scalar meet = 2*base + 2*V*dt + chainGap_;
-            const scalar far = 16*(base + 2*V*dt);
             bool all = !shifts_.empty();
             forAll(procs_, q)
             {

@@ -4,7 +4,6 @@
 
 #include "decompositionWeights.H"
 #include "chainCloud.H"
-#include <memory>
 #include "volFields.H"
 #include "zeroGradientFvPatchFields.H"
 #include "addToRunTimeSelectionTable.H"
@@ -79,12 +78,9 @@ Foam::chainCloudFunctions::decompositionWeights::cost() const
     );
     for (const chainParcel& p : owner_)
     {
-        // (the chain as the cloud advanced it, or its parcel's if it came
-        // since: the same chain, not built anew for every chain each step)
-        const chainCore::Chain* stored = owner_.advancedChain(p.chainId());
+        // (the chain as the cloud advanced it, not built anew each step)
         std::unique_ptr<chainCore::Chain> made;
-        if (!stored) made.reset(new chainCore::Chain(p.makeChain(owner_.dimension())));
-        const chainCore::Chain& c = stored ? *stored : *made;
+        const chainCore::Chain& c = owner_.chainOf(p, made);
         const auto cc = contacts.cfind(p.chainId());
         const auto cw = work.cfind(p.chainId());
         for (int i = 0; i < c.nSegments(); ++i)

@@ -4,7 +4,6 @@
 
 #include "laceyMixing.H"
 #include "chainCloud.H"
-#include <memory>
 #include "addToRunTimeSelectionTable.H"
 #include "OSspecific.H"
 
@@ -74,10 +73,9 @@ Foam::scalar Foam::chainCloudFunctions::laceyMixing::index
     for (const chainParcel& p : owner_)
     {
         const label colour = min(max(p.typeId(), label(0)), nC - 1);
-        const chainCore::Chain* stored = owner_.advancedChain(p.chainId());
+        // (the chain as the cloud advanced it, not built anew each step)
         std::unique_ptr<chainCore::Chain> made;
-        if (!stored) made.reset(new chainCore::Chain(p.makeChain(owner_.dimension())));
-        const chainCore::Chain& c = stored ? *stored : *made;
+        const chainCore::Chain& c = owner_.chainOf(p, made);
         if (bySegments_)
         {
             for (label s = 0; s < c.nSegments(); ++s) addSample(c.centre(s), colour);
