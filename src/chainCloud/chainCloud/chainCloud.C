@@ -76,6 +76,15 @@ namespace
         Foam::label sum(const Foam::scalar x) { return add(x, 0); }
         Foam::label min(const Foam::scalar x) { return add(x, 1); }
         Foam::label max(const Foam::scalar x) { return add(x, 2); }
+        //- The smallest and the largest of x: their indices
+        struct range { Foam::label min = -1, max = -1; };
+        range minMax(const Foam::scalar x)
+        {
+            range r;
+            r.min = min(x);
+            r.max = max(x);
+            return r;
+        }
         void reduce()
         {
             if (!Foam::Pstream::parRun()) return;
@@ -2206,25 +2215,29 @@ void Foam::chainCloud::info() const
     const label iCon = r.sum(nContacts_);
     const label iOver = r.max(maxOverlap_), iJoint = r.max(maxJointError_);
     const label iWall = r.sum(nCentresAtWall_);
-    label iOwned = 0, iGhost = 0, iCore = 0, iSweep = 0, iBuild = 0, iSync = 0;
-    label iMem = 0, iLent = 0, iEx = 0;
+    reductions::range iOwned, iGhost, iCore, iSweep, iExTime;
+    label iBuild = 0, iSync = 0, iSent = 0, iTaken = 0, iHeld = 0;
+    label iLentOut = 0, iLentIn = 0, iEx = 0;
     if (halo)
     {
-        iOwned = r.min(nOwned_); r.max(nOwned_);
-        iGhost = r.min(nGhosts_); r.max(nGhosts_);
-        iCore = r.min(coreTime_); r.max(coreTime_);
-        iSweep = r.min(contactSweeps_); r.max(contactSweeps_);
-        iBuild = r.max(buildTime_); r.max(syncTime_);
-        iSync = iBuild + 1;
-        iMem = r.sum(memorySent_); r.sum(memoryTaken_); r.sum(memoryHeld_);
+        iOwned = r.minMax(nOwned_);
+        iGhost = r.minMax(nGhosts_);
+        iCore = r.minMax(coreTime_);
+        iSweep = r.minMax(contactSweeps_);
+        iBuild = r.max(buildTime_);
+        iSync = r.max(syncTime_);
+        iSent = r.sum(memorySent_);
+        iTaken = r.sum(memoryTaken_);
+        iHeld = r.sum(memoryHeld_);
         if (halo_->lending())
         {
-            iLent = r.max(halo_->nLentOut()); r.max(halo_->nLentIn());
+            iLentOut = r.max(halo_->nLentOut());
+            iLentIn = r.max(halo_->nLentIn());
         }
         if (contactsOnce_)
         {
-            const scalar t = halo_->exchangeTime();
-            iEx = r.max(halo_->nExchanges()); r.min(t); r.max(t);
+            iEx = r.max(halo_->nExchanges());
+            iExTime = r.minMax(halo_->exchangeTime());
         }
     }
     r.reduce();
@@ -2244,20 +2257,20 @@ void Foam::chainCloud::info() const
     {
         // load balance: chains owned and ghost copies held per processor
         Info<< "    Chains owned per processor      = "
-            << r.label(iOwned) << " - " << r.label(iOwned + 1) << nl
+            << r.label(iOwned.min) << " - " << r.label(iOwned.max) << nl
             << "    Ghost chains per processor      = "
-            << r.label(iGhost) << " - " << r.label(iGhost + 1) << nl
+            << r.label(iGhost.min) << " - " << r.label(iGhost.max) << nl
             << "    Chain core time per processor   = "
-            << r[iCore] << " - " << r[iCore + 1] << " s of "
+            << r[iCore.min] << " - " << r[iCore.max] << " s of "
             << cpuTime_ << " s" << nl
             << "    Contact sweeps per processor    = "
-            << r[iSweep] << " - " << r[iSweep + 1] << nl
+            << r[iSweep.min] << " - " << r[iSweep.max] << nl
             << "    Build, between sub-steps [s]    = "
             << r[iBuild] << ", " << r[iSync] << nl
             << "    Contact memory sent, taken      = "
-            << r.label(iMem) << ", " << r.label(iMem + 1)
+            << r.label(iSent) << ", " << r.label(iTaken)
             << " (of the neighbours' chains held before: "
-            << r.label(iMem + 2) << ")" << nl;
+            << r.label(iHeld) << ")" << nl;
         if (debug)
         {
             Info<< "    Contact memory entries, hashes  = "
@@ -2276,14 +2289,14 @@ void Foam::chainCloud::info() const
         if (halo_->lending())
         {
             Info<< "    Chains lent, borrowed per proc. = "
-                << r.label(iLent) << ", " << r.label(iLent + 1) << nl;
+                << r.label(iLentOut) << ", " << r.label(iLentIn) << nl;
         }
         if (contactsOnce_)
         {
             // the speed exchanges within the solves (parallelContacts once),
             // the wait for the other processors included
             Info<< "    Speed exchanges, time per proc. = "
-                << r.label(iEx) << ", " << r[iEx + 1] << " - " << r[iEx + 2]
+                << r.label(iEx) << ", " << r[iExTime.min] << " - " << r[iExTime.max]
                 << " s" << nl;
         }
     }
