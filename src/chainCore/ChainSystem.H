@@ -247,15 +247,15 @@ public:
 
     //- The chains (the non-const access counts as a change of their state)
     std::vector<Chain>& chains() { scanValid_ = false; return chains_; }
-    //- The chains, for a change of the motion of some of them only (not
-    //  their number or structure: a parallel run's ghosts set to their
-    //  owners' state); the caller then names them by changed(), and the
-    //  speeds and displacements scanned for the others stay
-    std::vector<Chain>& chainsToChange() { return chains_; }
-    //- Chains ks changed through chainsToChange(): their speeds and
-    //  displacements scanned again (the last sub-step's contacts are then
-    //  not taken for the next one: they were found with the old states)
-    void changed(const std::vector<int>& ks);
+    //- A change of the motion of some chains only (not their number or
+    //  structure: a parallel run's ghosts set to their owners' state):
+    //  f(chains) changes them and returns the indices of those it changed
+    //  (a std::vector<int>), whose speeds and displacements are then
+    //  scanned again; those scanned for the others stay (the last
+    //  sub-step's contacts are not taken for the next one: they were found
+    //  with the old states). std::out_of_range for an index not a chain's
+    template<class F>
+    void changeChains(F&& f) { changed(f(chains_)); }
     const std::vector<Chain>& chains() const { return chains_; }
     std::vector<Wall>& walls() { candValid_ = false; return walls_; }
     const SystemParameters& parameters() const { return p_; }
@@ -590,6 +590,9 @@ private:
     //- The speeds and displacements scanned (chainSpeed_, chainD2_) are
     //  those of the chains as they are now
     bool scanCurrent() const { return scanValid_ && !dirty_ && !indexDirty_; }
+    //- Chains ks changed (changeChains): their speeds and displacements
+    //  scanned again
+    void changed(const std::vector<int>& ks);
     double detectionGap(double h, double vMax) const;
     //- Half a pair's detection gap for a chain (or wall) whose fastest
     //  point moves at v, in a step h: factor v h + (g h^2 + d_min/10)/2

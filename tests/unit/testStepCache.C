@@ -88,7 +88,7 @@ TEST(StepCache, SpeedSetBySetChainIsSeenByTheDetection)
 
 TEST(StepCache, SpeedSetThroughChangedIsSeenByTheDetection)
 {
-    // The same through chainsToChange() and changed() (a parallel run's
+    // The same through changeChains() (a parallel run's
     // ghosts set to their owners' state), which rescan only the chains
     // named: the fastest chain (the stable step's and the detection's
     // speed) is the changed one at its new speed, and it is caught as
@@ -100,17 +100,23 @@ TEST(StepCache, SpeedSetThroughChangedIsSeenByTheDetection)
     int fastest;
     bool finite;
     EXPECT_LT(cs.fastestChain(fastest, finite), 1e-3) << "at rest";
-    VecX u = sys.chainsToChange()[1].speeds();
-    u.setZero();
-    u(0) = 15;
-    sys.chainsToChange()[1].setSpeeds(u);
-    sys.changed({1});
+    sys.changeChains
+    (
+        [](std::vector<Chain>& chains)
+        {
+            VecX u = chains[1].speeds();
+            u.setZero();
+            u(0) = 15;
+            chains[1].setSpeeds(u);
+            return std::vector<int>{1};
+        }
+    );
     const double v = cs.chains()[1].maxPointSpeed();
     EXPECT_NEAR(v, 15, 1e-12);
     EXPECT_EQ(cs.fastestChain(fastest, finite), v);
     EXPECT_EQ(fastest, 1);
     EXPECT_TRUE(finite);
-    EXPECT_THROW(sys.changed({2}), std::out_of_range);
+    EXPECT_THROW(sys.changeChains([](std::vector<Chain>&) { return std::vector<int>{2}; }), std::out_of_range);
     for (int k = 0; k < 5; ++k) sys.step(h);
     const Chain& a = cs.chains()[0];
     const double rr = 0.5*(a.segment(1).diameter + cs.chains()[1].segment(0).diameter);
