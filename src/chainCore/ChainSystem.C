@@ -1659,7 +1659,9 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
 
     // with an exchange, the islands that hold a shared chain are swept in
     // step with the other processors, below
-    struct Pending { size_t b0, ni; int it; double last; bool done; };
+    // (nb: its contacts of a shared chain, first: swept before the
+    // messages go, the others while they travel)
+    struct Pending { size_t b0, ni, nb; int it; double last; bool done; };
     std::vector<Pending> pending;
     if (exchange_)
     {
@@ -1690,7 +1692,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         const size_t ni = b1 - b0;
         if (exchange_ && islandShared_[size_t(islandKey_[order_[b0]])])
         {
-            pending.push_back({b0, ni, 0, 0.0, false});
+            pending.push_back({b0, ni, ni, 0, 0.0, false});
         }
         else if (exchange_)
         {
@@ -1701,6 +1703,30 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
             solveIsland(b0, ni);
         }
         b0 = b1;
+    }
+    // Each shared island's contacts of a shared chain first, the others
+    // after them, each part in its order: a round sweeps the first part,
+    // sends the shared chains' changes (only those contacts change them)
+    // and sweeps the rest while the messages travel (those contacts read
+    // no shared chain's speeds, which the messages change): the same
+    // Gauss-Seidel sweep in another order, the messages' time hidden
+    if (!pending.empty())
+    {
+        std::vector<size_t>& rest = partScratch_;
+        for (Pending& I : pending)
+        {
+            rest.clear();
+            size_t j = I.b0;
+            for (size_t kk = I.b0; kk < I.b0 + I.ni; ++kk)
+            {
+                const Contact& c = cs[order_[kk]];
+                const bool edge = shared_[size_t(c.ca)] || (c.cb >= 0 && c.nB > 0 && shared_[size_t(c.cb)]);
+                if (edge) order_[j++] = order_[kk];
+                else rest.push_back(order_[kk]);
+            }
+            I.nb = j - I.b0;
+            std::copy(rest.begin(), rest.end(), order_.begin() + long(j));
+        }
     }
     // one sweep of the next local island (false: none left); an island's
     // sweeps one at a time, as sweeps() takes them, so that the messages
@@ -1745,9 +1771,10 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
             return speedOffset_[size_t(k)] != size_t(-1)
                 ? flat_.data() + speedOffset_[size_t(k)] : chains_[size_t(k)].speedsRef().data();
         };
-        // the changes sent with x; the local islands solved until the
-        // messages are in; the largest x of all processors
-        auto share = [&](double x)
+        // the changes sent with x; then (while the messages travel) the
+        // caller's work, and the local islands until the messages are in;
+        // the largest x of all processors
+        auto share = [&](double x, auto&& meanwhile)
         {
             for (const int k : sharedList_)
             {
@@ -1759,12 +1786,13 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
                 }
             }
             beginDeltas(x);
+            meanwhile();
             while (!exchange_->ready() && localSweep()) {}
             return endDeltas();
         };
         // the impulses applied before the sweeps (warm starts, restitution)
         // are whole ones: summed
-        share(0);
+        share(0, [] {});
         for (const int k : sharedList_)
         {
             double* u = speedsOf(k);
@@ -1787,10 +1815,25 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
             for (Pending& I : pending)
             {
                 if (I.done) continue;
-                withDofs(dofs, [&](auto nDofs) { I.last = sweepOnce(I.b0, I.ni, I.it, nDofs); });
-                ++I.it;
+                withDofs(dofs, [&](auto nDofs) { I.last = sweepOnce(I.b0, I.nb, I.it, nDofs); });
             }
-            if (!(share(active ? 1.0 : 0.0) > 0)) break;
+            auto inner = [&]
+            {
+                for (Pending& I : pending)
+                {
+                    if (I.done) continue;
+                    withDofs
+                    (
+                        dofs,
+                        [&](auto nDofs)
+                        {
+                            I.last = std::max(I.last, sweepOnce(I.b0 + I.nb, I.ni - I.nb, I.it, nDofs));
+                        }
+                    );
+                    ++I.it;
+                }
+            };
+            if (!(share(active ? 1.0 : 0.0, inner) > 0)) break;
             for (Pending& I : pending) I.done = I.last < tol || I.it >= maxIt;
             for (const int k : sharedList_)
             {

@@ -716,6 +716,7 @@ private:
     std::vector<int> touched_, pseudoChains_;
     std::vector<int> islandOf_, touchedIndex_, islandKey_;
     std::vector<size_t> order_;
+    std::vector<size_t> partScratch_;      // (solveT: a shared island's inner contacts)
     std::vector<double> flat_;
     size_t dofsTotal_ = 0;      // the chains' speed lengths summed (indexSegments)
     //- A contact's chains (their places in touched_; lb -1: none) and
