@@ -953,7 +953,7 @@ void ChainSystem::forEachContact
         const SegmentEnds& B = allBoxes ? geo[cd.b] : gb;
         const int n = segmentPairContacts
         (
-            A.a, A.b, A.r, B.a + S, B.b + S, B.r, half(cd.a) + half(cd.b), p_.dim, gc
+            A.a, A.b, A.r, B.a + S, B.b + S, B.r, half(cd.a) + half(cd.b), p_.dim, gc, true
         );
         for (int k = 0; k < n; ++k)
         {

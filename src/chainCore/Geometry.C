@@ -134,7 +134,7 @@ int segmentPairContacts
     const Vec3& a0, const Vec3& a1, double rA,
     const Vec3& b0, const Vec3& b1, double rB,
     double maxGap, Dimension dim, GeometricContact out[2],
-    double parallelCos
+    bool crossingWayOut, double parallelCos
 )
 {
     const double rr = rA + rB;
@@ -168,6 +168,39 @@ int segmentPairContacts
 
     const ClosestPoints cp = closestPoints(a0, a1, b0, b1);
     if (cp.distance - rr > maxGap) return 0;
+
+    if (crossingWayOut && dim == Dimension::two && lA > 0 && lB > 0 && cp.distance <= 1e-9*rr)
+    {
+        // Axes crossing in the plane (a pair that has passed into each
+        // other): no closest-point normal. The way out is across one of
+        // the axes, the other segment moving towards its longer part until
+        // its shorter part clears by rA + rB (the separating axis of the
+        // two capsules nearer the crossing): of the two ways, the shorter,
+        // its length the depth. (A fixed normal across the first axis
+        // alone kept crossed fibres of a drum crossed for seconds, when
+        // the way across the other was the short one.)
+        auto across = [&](const Vec3& p0, const Vec3& t, const Vec3& q0, const Vec3& q1, double& depth)
+        {
+            const Vec3 n(-t.y(), t.x(), 0);
+            const double s0 = (q0 - p0).dot(n), s1 = (q1 - p0).dot(n);
+            const double shorter = std::min(std::abs(s0), std::abs(s1));
+            const double longer = (std::abs(s0) >= std::abs(s1)) ? s0 : s1;
+            depth = rr + shorter;
+            // (the other segment moves along sign(longer) n)
+            return Vec3((longer >= 0 ? 1.0 : -1.0)*n);
+        };
+        double dA, dB;
+        const Vec3 moveB = across(a0, tA, b0, b1, dA);     // B across A's axis
+        const Vec3 moveA = across(b0, tB, a0, a1, dB);     // A across B's axis
+        GeometricContact& c = out[0];
+        c.pA = cp.p;
+        c.pB = cp.q;
+        // (the normal points from B to A: A goes along it)
+        c.normal = (dA <= dB) ? Vec3(-moveB) : moveA;
+        c.gap = -std::min(dA, dB);
+        c.feature = 0;
+        return 1;
+    }
 
     if (lA > 0 && lB > 0 && std::abs(tA.dot(tB)) > parallelCos)
     {

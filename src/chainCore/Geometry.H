@@ -13,7 +13,10 @@ Description
     segmentPairContacts(): one contact at the closest points, or two at the
     ends of the overlap when the axes are within parallelAngle of each other
     (a fibre lying along another or along a wall rests on two points and
-    does not rock about one).
+    does not rock about one). With crossingWayOut, two capsules whose axes
+    cross in the plane (2D: no closest-point normal) touch along the
+    shorter way out, across one axis or the other, that way's length the
+    depth (two fibres; a wall has its own side to push out to).
 
 \*---------------------------------------------------------------------------*/
 #ifndef chainCore_Geometry_H
@@ -64,6 +67,7 @@ int segmentPairContacts
     const Vec3& a0, const Vec3& a1, double rA,
     const Vec3& b0, const Vec3& b1, double rB,
     double maxGap, Dimension dim, GeometricContact out[2],
+    bool crossingWayOut = false,
     double parallelCos = 0.9961946980917455   // cos(5 deg)
 );
 

@@ -6,6 +6,8 @@
 //     without a NaN; the impulse model's split impulse removes overlaps at
 //     no more than recoverySpeed and adds no kinetic energy (theory: the
 //     pseudo-velocities are forgotten after the drift);
+//   - two fibres whose axes cross in the plane leave by the shorter way
+//     out (across one axis or the other) at recoverySpeed;
 //   - parallel and collinear segments colliding head on conserve linear
 //     momentum to round-off;
 //   - a NaN in one chain's speeds gives a stable step of 0 naming that
@@ -100,6 +102,46 @@ TEST(Robustness, OverlappingChainsAtTheStartSeparateFinite)
                 }
             }
         }
+    }
+}
+
+
+TEST(Robustness, CrossedFibresLeaveByTheShorterWay)
+{
+    // 2D: chain a's end pokes 1.5 mm across the middle of chain b (L 10 mm
+    // segments, d 1 mm), their axes crossing. The way out across b's axis
+    // is 1.5 mm + d = 2.5 mm; across a's it is the length of b beyond the
+    // crossing, 15 mm + d (b slides along itself off a). The split impulse
+    // separates at recoverySpeed v_r: apart after 2.5 mm / v_r = 0.05 s,
+    // not before (the cap), whichever chain is the first of the pair;
+    // the long way would take 0.32 s
+    for (const bool aFirst : {true, false})
+    {
+        SCOPED_TRACE(aFirst ? "a first" : "b first");
+        SystemParameters p = params2D("impulse");
+        p.gravity.setZero();
+        p.contact.friction = 0.3;
+        p.contact.recoverySpeed = 0.05;
+        p.maxStep = 1e-4;
+        p.maxIterations = 100;
+        ChainSystem s(p);
+        Chain a = Chain::uniform(Dimension::two, 3, rod(0.01, 1e-3));
+        Chain b = a;
+        b.setStraight(Vec3(0, 0, 0), Vec3(1, 0, 0));
+        a.setStraight(Vec3(0.015, -0.0285, 0), Vec3(0, 1, 0));
+        s.addChain(aFirst ? a : b);
+        s.addChain(aFirst ? b : a);
+        ASSERT_LT(minGap(s), -0.9e-3);
+        s.update();
+        const double KE0 = s.kineticEnergy();
+        const double out = 1.5e-3 + 1e-3;
+        s.advance(0.8*out/p.contact.recoverySpeed);
+        EXPECT_LT(minGap(s), -0.1e-3) << "faster than recoverySpeed";
+        s.advance(0.8*out/p.contact.recoverySpeed);
+        EXPECT_GT(minGap(s), -2e-6) << "not apart by the shorter way";
+        ASSERT_TRUE(allFinite(s));
+        s.update();
+        EXPECT_LE(s.kineticEnergy(), KE0 + 1e-15);
     }
 }
 
