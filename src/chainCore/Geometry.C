@@ -169,10 +169,15 @@ int segmentPairContacts
     const ClosestPoints cp = closestPoints(a0, a1, b0, b1);
     if (cp.distance - rr > maxGap) return 0;
 
-    if (crossingWayOut && dim == Dimension::two && lA > 0 && lB > 0 && cp.distance <= 1e-9*rr)
+    if
+    (
+        crossingWayOut && dim == Dimension::two && lA > 0 && lB > 0
+     && cp.distance <= 1e-9*rr && std::abs(tA.dot(tB)) <= parallelCos
+    )
     {
         // Axes crossing in the plane (a pair that has passed into each
-        // other): no closest-point normal. The way out is across one of
+        // other; nearly parallel ones are the overlap's ends, below): no
+        // closest-point normal. The way out is across one of
         // the axes, the other segment moving towards its longer part until
         // its shorter part clears by rA + rB (the separating axis of the
         // two capsules nearer the crossing): of the two ways, the shorter,
