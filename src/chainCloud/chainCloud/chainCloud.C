@@ -51,6 +51,17 @@ namespace
         return first;
     }
 
+    // Each segment's chain from the chains' first segments (firstSegments)
+    std::vector<Foam::label> chainOfSegments(const std::vector<uint64_t>& first)
+    {
+        std::vector<Foam::label> of(static_cast<size_t>(first.back()), Foam::label(0));
+        for (size_t c = 0; c + 1 < first.size(); ++c)
+        {
+            for (uint64_t s = first[c]; s < first[c + 1]; ++s) of[size_t(s)] = Foam::label(c);
+        }
+        return of;
+    }
+
     // A memory entry handed over (chainCloud::sharedMemory): kind (0
     // speculative, 1 impact, 2 history), chain id and segment of a, chain
     // id and segment of b (-1 - the wall's index for a wall), feature,
@@ -1544,11 +1555,7 @@ Foam::List<Foam::scalarList> Foam::chainCloud::sharedMemory
     const uint64_t nSeg = first.back();
     // (each segment's chain from a table, not a search of the first
     // segments for each end of each entry)
-    std::vector<label> chainOfSegment(static_cast<size_t>(nSeg), label(0));
-    for (size_t c = 0; c + 1 < first.size(); ++c)
-    {
-        for (uint64_t s = first[c]; s < first[c + 1]; ++s) chainOfSegment[size_t(s)] = label(c);
-    }
+    const std::vector<label> chainOfSegment = chainOfSegments(first);
     auto chainOf = [&](const uint64_t s) { return chainOfSegment[size_t(s)]; };
     List<DynamicList<scalar>> out(nq);
     // (the chain core's memory visited in place: a copy of it all each
@@ -1667,10 +1674,8 @@ void Foam::chainCloud::memoryChecksum()
     // 2^40)
     const std::vector<uint64_t> first = firstSegments(system_.chains());
     const uint64_t nSeg = first.back();
-    auto chainOf = [&](const uint64_t seg)
-    {
-        return label(std::upper_bound(first.begin(), first.end(), seg) - first.begin() - 1);
-    };
+    const std::vector<label> chainOfSegment = chainOfSegments(first);
+    auto chainOf = [&](const uint64_t seg) { return chainOfSegment[size_t(seg)]; };
     auto mix = [](uint64_t h, const uint64_t x)
     {
         h += x + 0x9E3779B97F4A7C15ULL;

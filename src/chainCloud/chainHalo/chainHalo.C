@@ -1033,52 +1033,51 @@ void Foam::chainHalo::refresh(ChainSystem& sys, const part what) const
     // sub-step sets anew or does not change: 2.4 times the motion alone)
     // (the motion of the ghosts and the chains lent out changes: the chain
     // core scans those again, not all)
+    // (the messages from the chains as they are; only their unpacking
+    // changes chains, and names those it changed)
+    const std::vector<Chain>& chains = static_cast<const ChainSystem&>(sys).chains();
+    refreshOut_.setSize(procs_.size());
+    refreshIn_.setSize(procs_.size());
+    // (the lengths agreed with the neighbours by exchange(): a chain
+    // changed since in structure is an error, before anything is sent)
+    const bool state = (what == part::state);
+    forAll(procs_, q)
+    {
+        std::vector<double>& o = refreshOut_[q];
+        o.clear();
+        if (state)
+        {
+            for (const label k : stateOut_[q]) chains[k].packMotion(o);
+        }
+        else
+        {
+            for (const label k : send_[q]) chains[k].packLoads(o);
+        }
+        const label agreed = refreshSize_[q][state ? 0 : 2];
+        if (agreed < 0)
+        {
+            FatalErrorInFunction
+                << "The loads of the halo's chains are refreshed only without"
+                << " lending (chainDynamics/lendChains none)"
+                << exit(FatalError);
+        }
+        if (label(o.size()) != agreed)
+        {
+            FatalErrorInFunction
+                << "Processor " << Pstream::myProcNo() << " would send "
+                << o.size() << " numbers of its chains' "
+                << (state ? "motion" : "loads") << " to processor "
+                << procs_[q] << ", which expects " << agreed
+                << ": a chain changed in structure since the halo was built"
+                << exit(FatalError);
+        }
+        refreshIn_[q].resize(size_t(refreshSize_[q][state ? 1 : 3]));
+    }
+    transfer(refreshOut_, refreshIn_);
     sys.changeChains
     (
-        [&](std::vector<Chain>& chains) -> const std::vector<int>&
+        [&](std::vector<Chain>& held) -> const std::vector<int>&
         {
-            refreshOut_.setSize(procs_.size());
-            refreshIn_.setSize(procs_.size());
-            auto held = [&](const label k) -> Chain&
-            {
-                return (k >= 0) ? chains[k] : aside_[size_t(-1 - k)];
-            };
-            // (the lengths agreed with the neighbours by exchange(): a chain
-            // changed since in structure is an error, before anything is sent)
-            const bool state = (what == part::state);
-            forAll(procs_, q)
-            {
-                std::vector<double>& o = refreshOut_[q];
-                o.clear();
-                if (state)
-                {
-                    for (const label k : stateOut_[q]) chains[k].packMotion(o);
-                }
-                else
-                {
-                    for (const label k : send_[q]) chains[k].packLoads(o);
-                }
-                const label agreed = refreshSize_[q][state ? 0 : 2];
-                if (agreed < 0)
-                {
-                    FatalErrorInFunction
-                        << "The loads of the halo's chains are refreshed only without"
-                        << " lending (chainDynamics/lendChains none)"
-                        << exit(FatalError);
-                }
-                if (label(o.size()) != agreed)
-                {
-                    FatalErrorInFunction
-                        << "Processor " << Pstream::myProcNo() << " would send "
-                        << o.size() << " numbers of its chains' "
-                        << (state ? "motion" : "loads") << " to processor "
-                        << procs_[q] << ", which expects " << agreed
-                        << ": a chain changed in structure since the halo was built"
-                        << exit(FatalError);
-                }
-                refreshIn_[q].resize(size_t(refreshSize_[q][state ? 1 : 3]));
-            }
-            transfer(refreshOut_, refreshIn_);
             std::vector<int>& changed = refreshed_;
             changed.clear();
             forAll(procs_, q)
@@ -1088,13 +1087,14 @@ void Foam::chainHalo::refresh(ChainSystem& sys, const part what) const
                 {
                     for (const label k : stateIn_[q])
                     {
-                        held(k).unpackMotion(p);
+                        Chain& c = (k >= 0) ? held[k] : aside_[size_t(-1 - k)];
+                        c.unpackMotion(p);
                         if (k >= 0) changed.push_back(int(k));
                     }
                 }
                 else
                 {
-                    for (label k = 0; k < recvCount_[q]; ++k) chains[recvStart_[q] + k].unpackLoads(p);
+                    for (label k = 0; k < recvCount_[q]; ++k) held[recvStart_[q] + k].unpackLoads(p);
                 }
             }
             return changed;
