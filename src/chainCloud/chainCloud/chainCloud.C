@@ -1365,6 +1365,21 @@ Foam::chainCloud::chainCloud
         {
             Info<< "    " << e.n << " chains read at the start time" << endl;
         }
+        if (e.n && mesh_.time().value() > 0)
+        {
+            // a restart whose uniform/ directory did not come along (a
+            // processor directory copied without the time it links to):
+            // the chains are taken as given, but the injectors have lost
+            // their state and start again (a fill fills once more)
+            WarningInFunction
+                << e.n << " chains read at time " << mesh_.time().timeName()
+                << " without the ledger " << io.objectPath() << nl
+                << "    They count as the initial chains, and the injectors "
+                << "start afresh: " << injectorNames << nl
+                << "    If this is a restart, the time's uniform/ directory is "
+                << "missing (decomposePar links processor*/<time>/uniform to "
+                << "../../<time>/uniform)" << endl;
+        }
     }
 
     readContactMemory();
