@@ -1636,13 +1636,31 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         }
         return maxdv;
     };
+    // an island's solve in the statistics: stopped with its last sweep's
+    // largest change dv (converged: below tol); a solve without friction
+    // is the split impulse's, of the pseudo-velocities
+    int& nSolved = friction ? stats_.solves : stats_.recoverySolves;
+    int& nCapped = friction ? stats_.cappedSolves : stats_.cappedRecoverySolves;
+    double& lastChange = friction ? stats_.maxLastChange : stats_.maxRecoveryChange;
+    auto counted = [&](const double dv)
+    {
+        ++nSolved;
+        if (!(dv < tol))
+        {
+            ++nCapped;
+            lastChange = std::max(lastChange, dv);
+        }
+    };
     auto sweeps = [&](size_t b0, size_t ni, auto nDofs)
     {
         int it = 0;
+        double dv = 0;
         for (; it < maxIt; ++it)
         {
-            if (sweepOnce(b0, ni, it, nDofs) < tol) { ++it; break; }
+            dv = sweepOnce(b0, ni, it, nDofs);
+            if (dv < tol) { ++it; break; }
         }
+        counted(dv);
         return it;
     };
     // the island's work, its contacts times its sweeps, on their segments
@@ -1742,6 +1760,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         ++localIt;
         if (dv < tol || localIt >= maxIt)
         {
+            counted(dv);
             itMax = std::max(itMax, localIt);
             account(b0, ni, localIt);
             ++nextLocal;
@@ -1867,7 +1886,11 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
             for (const Pending& I : pending) active = active || !I.done;
         }
         itMax = std::max(itMax, g);
-        for (const Pending& I : pending) account(I.b0, I.ni, I.it);
+        for (const Pending& I : pending)
+        {
+            account(I.b0, I.ni, I.it);
+            counted(I.last);
+        }
         while (localSweep()) {}
         baseTaken_ = false;
     }
@@ -2887,6 +2910,12 @@ double ChainSystem::stepToImpact(double h)
     stats_.contactSweeps = 0;
     stats_.nSubsteps = 0;
     stats_.shortened = false;
+    stats_.solves = 0;
+    stats_.cappedSolves = 0;
+    stats_.maxLastChange = 0;
+    stats_.recoverySolves = 0;
+    stats_.cappedRecoverySolves = 0;
+    stats_.maxRecoveryChange = 0;
     return substep(h);
 }
 
@@ -2904,6 +2933,12 @@ void ChainSystem::step(double h)
     stats_.contactSweeps = 0;
     stats_.nSubsteps = 0;
     stats_.shortened = false;
+    stats_.solves = 0;
+    stats_.cappedSolves = 0;
+    stats_.maxLastChange = 0;
+    stats_.recoverySolves = 0;
+    stats_.cappedRecoverySolves = 0;
+    stats_.maxRecoveryChange = 0;
     double left = h;
     while (left > 1e-12*h)
     {

@@ -116,6 +116,18 @@ struct StepStatistics
     int nContacts = 0;          // touching contacts at the end of the step
     int nImpacts = 0;           // contacts that restituted
     int iterations = 0;         // PGS sweeps, all phases
+    // the impulse solver's convergence: the islands solved (each solve
+    // sweeps every island of chains in contact to its own convergence),
+    // those stopped at maxIterations while their last sweep still changed
+    // a contact's relative velocity by tolerance or more, and the largest
+    // such change [m/s]: of the solves for the velocities, and of those
+    // for the split impulse's pseudo-velocities that remove overlaps
+    int solves = 0;
+    int cappedSolves = 0;
+    double maxLastChange = 0;
+    int recoverySolves = 0;
+    int cappedRecoverySolves = 0;
+    double maxRecoveryChange = 0;
     long contactSweeps = 0;     // contact updates: contacts times sweeps
     int nSubsteps = 0;          // sub-steps (> 1: split at impact times)
     double maxOverlap = 0;      // deepest overlap at the end of the step [m]

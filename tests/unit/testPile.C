@@ -141,3 +141,68 @@ TEST(Pile, EnduringContactsAreNotRestituted)
     EXPECT_NEAR(drive(true), 0.0, 9.81*h) << "an enduring contact bounced";
     EXPECT_NEAR(drive(false), e*v, 0.05*e*v) << "an impact did not restitute";
 }
+
+
+// The solver's convergence as the statistics report it: a stack of rods
+// on the floor holds the weight above each contact, which projected
+// Gauss-Seidel from rest passes down one contact a sweep at best. Its first
+// solve cannot reach the tolerance in one sweep: the bottom contact alone
+// must take 8 rods' weight, the first sweep's change at least g h (the
+// weight of one rod in a step, as a speed), so every solve of the stack in
+// that step stops at maxIterations = 1, reported with a last change of at
+// least the tolerance. Given sweeps enough, the settled stack converges
+// within the tolerance: no solve stops at maxIterations
+TEST(Pile, SolvesStoppedAtMaxIterationsAreReported)
+{
+    const double h = 1e-4;
+    auto stack = [&](int maxIt, double overlap = 0)
+    {
+        SystemParameters p = params2D();
+        p.contact.restitution = 0;
+        p.contact.friction = 0.5;
+        p.maxStep = h;
+        p.maxIterations = maxIt;
+        p.tolerance = 1e-6;
+        auto sys = std::make_unique<ChainSystem>(p);
+        sys->addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
+        const SegmentProperties s = rod(0.01, 1e-3);
+        for (int k = 0; k < 8; ++k)
+        {
+            Chain c = Chain::uniform(Dimension::two, 1, s);
+            c.setStraight(Vec3(-0.005, (2*k + 1)*s.radius() - k*overlap, 0), Vec3::UnitX());
+            sys->addChain(c);
+        }
+        return sys;
+    };
+    {
+        auto sys = stack(1);
+        sys->step(h);
+        const StepStatistics& st = sys->statistics();
+        EXPECT_GT(st.solves, 0);
+        EXPECT_EQ(st.cappedSolves, st.solves) << "a one-sweep solve of the stack converged";
+        EXPECT_GE(st.maxLastChange, 9.81*h);
+        EXPECT_EQ(st.recoverySolves, 0) << "rods that just touch have no overlap to remove";
+    }
+    {
+        // each rod sunk a tenth of a diameter into the one below: the
+        // split impulse pushes each of the 7 pairs apart (at recoverySpeed
+        // at most), the top rod at 7 times that relative to the bottom
+        // one, which one sweep cannot reach
+        auto sys = stack(1, 1e-4);
+        sys->step(h);
+        const StepStatistics& st = sys->statistics();
+        EXPECT_GT(st.recoverySolves, 0);
+        EXPECT_EQ(st.cappedRecoverySolves, st.recoverySolves);
+        EXPECT_GE(st.maxRecoveryChange, 1e-6);
+    }
+    {
+        auto sys = stack(500);
+        sys->advance(0.05);
+        sys->step(h);
+        const StepStatistics& st = sys->statistics();
+        EXPECT_GT(st.solves, 0);
+        EXPECT_EQ(st.cappedSolves, 0) << "largest last change " << st.maxLastChange;
+        EXPECT_EQ(st.maxLastChange, 0.0);
+        EXPECT_EQ(st.cappedRecoverySolves, 0);
+    }
+}

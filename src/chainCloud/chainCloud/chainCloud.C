@@ -1979,6 +1979,12 @@ void Foam::chainCloud::evolve()
     const long steps0 = system_.statistics().totalSteps;
     nIterations_ = 0;
     contactSweeps_ = 0;
+    nSolves_ = 0;
+    nCappedSolves_ = 0;
+    maxLastChange_ = 0;
+    nRecoverySolves_ = 0;
+    nCappedRecovery_ = 0;
+    maxRecoveryChange_ = 0;
     coreTime_ = 0;
     contactSteps_ = 0;
     if (halo_.valid()) halo_->resetExchangeTime();
@@ -2042,6 +2048,12 @@ void Foam::chainCloud::evolve()
             coreTime_ += clock.elapsedTime() - tc0;
             const StepStatistics& s = system_.statistics();
             nIterations_ += s.iterations;
+            nSolves_ += s.solves;
+            nCappedSolves_ += s.cappedSolves;
+            maxLastChange_ = max(maxLastChange_, s.maxLastChange);
+            nRecoverySolves_ += s.recoverySolves;
+            nCappedRecovery_ += s.cappedRecoverySolves;
+            maxRecoveryChange_ = max(maxRecoveryChange_, s.maxRecoveryChange);
             contactSweeps_ += scalar(s.contactSweeps);
             contactSteps_ += scalar(s.nContacts);
             nContacts_ = max(nContacts_, label(s.nContacts));
@@ -2233,6 +2245,10 @@ void Foam::chainCloud::info() const
     const label iN = r.sum(e.n), iM = r.sum(e.m), iKE = r.sum(KE);
     const label iSub = r.max(nSubsteps_), iIt = r.max(nIterations_);
     const label iCon = r.sum(nContacts_);
+    const label iSolves = r.sum(nSolves_), iCapped = r.sum(nCappedSolves_);
+    const label iLast = r.max(maxLastChange_);
+    const label iRec = r.sum(nRecoverySolves_), iRecCapped = r.sum(nCappedRecovery_);
+    const label iRecLast = r.max(maxRecoveryChange_);
     const label iOver = r.max(maxOverlap_), iJoint = r.max(maxJointError_);
     const label iWall = r.sum(nCentresAtWall_);
     reductions::range iOwned, iGhost, iCore, iSweep, iExTime;
@@ -2268,8 +2284,21 @@ void Foam::chainCloud::info() const
         << "    Mass in system                  = " << e.m << nl
         << "    Kinetic energy                  = " << r[iKE] << nl
         << "    Sub-steps, solver sweeps        = "
-        << r.label(iSub) << ", " << r.label(iIt) << nl
-        << "    Contacts (max per sub-step)     = " << r.label(iCon) << nl
+        << r.label(iSub) << ", " << r.label(iIt) << nl;
+    if (params_.contactModel == "impulse")
+    {
+        // (each solve sweeps each island of chains in contact until its
+        // last sweep changed no relative velocity by tolerance, or
+        // maxIterations times; in parallel summed over the processors)
+        // (velocities, then the split impulse's pseudo-velocities)
+        Info<< "    Solves at maxIterations         = "
+            << r.label(iCapped) << " of " << r.label(iSolves)
+            << " (largest last change " << r[iLast] << " m/s), overlaps "
+            << r.label(iRecCapped) << " of " << r.label(iRec)
+            << " (" << r[iRecLast] << " m/s); tolerance "
+            << params_.tolerance << " m/s" << nl;
+    }
+    Info<< "    Contacts (max per sub-step)     = " << r.label(iCon) << nl
         << "    Max overlap / joint gap         = "
         << r[iOver] << " m, " << r[iJoint] << " L" << nl
         << "    Centres stopped at walls (total) = " << r.label(iWall) << nl;
