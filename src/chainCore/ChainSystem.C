@@ -75,6 +75,10 @@ void SystemParameters::check() const
         throw InputError("entry '" + entry + "' is out of range: " + rule);
     };
     if (dim == Dimension::two && gravity.z() != 0) fail("gravity", "in 2D it must lie in the xy-plane");
+    if (solver != "pgs" && solver != "nncg")
+    {
+        throw InputError("unknown solver '" + solver + "': valid are pgs, nncg");
+    }
     if (maxIterations < 1) fail("maxIterations", ">= 1");
     if (!(tolerance > 0)) fail("tolerance", "> 0");
     if (maxImpactCuts < 0) fail("maxImpactCuts", ">= 0");
@@ -1312,7 +1316,7 @@ namespace
 // to the speeds; returns the largest velocity change. NA, NB: the chains'
 // speed lengths when fixed at compile time (-1: the row's)
 template<int NR, int NA, int NB, class Row>
-inline double relaxRow(Row& r, const double mu)
+inline double relaxRow(Row& r, const double mu, double* step = nullptr)
 {
     const int nA = (NA >= 0) ? NA : r.nA;
     const int nB = (NB >= 0) ? NB : r.nB;
@@ -1351,6 +1355,10 @@ inline double relaxRow(Row& r, const double mu)
     }
     bool any = false;
     for (int k = 0; k < NR; ++k) { any = any || d[k] != 0; r.lambda[k] += d[k]; }
+    if (step)
+    {
+        for (int k = 0; k < NR; ++k) step[k] = d[k];
+    }
     if (!any) return 0;
 
     for (int k = 0; k < NR; ++k)
@@ -1615,26 +1623,94 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
     }
     const double tol = p_.tolerance;
     const int maxIt = p_.maxIterations;
-    // one sweep of an island, forwards or (odd it) backwards
-    auto sweepOnce = [&](size_t b0, size_t ni, int it, auto nDofs)
+    // one sweep of an island, forwards or (odd it) backwards; step: each
+    // row's change into cgStep_ (nncg)
+    auto sweepOnce = [&](size_t b0, size_t ni, int it, auto nDofs, const bool step = false)
     {
         constexpr int D = decltype(nDofs)::value;
         double maxdv = 0;
         for (size_t kk = 0; kk < ni; ++kk)
         {
-            Row& r = rows[order_[b0 + ((it % 2 == 0) ? kk : ni - 1 - kk)]];
+            const size_t k = order_[b0 + ((it % 2 == 0) ? kk : ni - 1 - kk)];
+            Row& r = rows[k];
+            double* d = step ? cgStep_.data() + NR*k : nullptr;
             double dv;
             if constexpr (D > 0)
             {
-                dv = (r.nB == 0) ? relaxRow<NR, D, 0>(r, mu) : relaxRow<NR, D, D>(r, mu);
+                dv = (r.nB == 0) ? relaxRow<NR, D, 0>(r, mu, d) : relaxRow<NR, D, D>(r, mu, d);
             }
             else
             {
-                dv = relaxRow<NR, -1, -1>(r, mu);
+                dv = relaxRow<NR, -1, -1>(r, mu, d);
             }
             maxdv = std::max(maxdv, dv);
         }
         return maxdv;
+    };
+    // nncg: the change of the sweep just made, r = lambda_k+1 - lambda_k,
+    // and after the first a conjugate step along the last direction p:
+    // beta = |r_k+1|^2/|r_k|^2, lambda += beta p (projected on the bounds
+    // and the friction cone as a sweep projects, the change applied to the
+    // speeds), p = beta p + r; beta > 1 starts again along r (Silcowitz,
+    // Niebe & Erleben, The Visual Computer 26, 2010). rr: |r_k|^2 of the
+    // island's last sweep (< 0: none yet)
+    const bool conjugate = (p_.solver == "nncg");
+    if (conjugate)
+    {
+        cgStep_.resize(size_t(NR)*nc);
+        cgDir_.resize(size_t(NR)*nc);
+    }
+    auto conjugateStep = [&](size_t b0, size_t ni, double& rr)
+    {
+        double rrNew = 0;
+        for (size_t kk = 0; kk < ni; ++kk)
+        {
+            const double* d = cgStep_.data() + NR*order_[b0 + kk];
+            for (int a = 0; a < NR; ++a) rrNew += d[a]*d[a];
+        }
+        const double beta = (rr > 0) ? rrNew/rr : 2.0;
+        rr = rrNew;
+        if (!(beta <= 1))
+        {
+            for (size_t kk = 0; kk < ni; ++kk)
+            {
+                const size_t k = order_[b0 + kk];
+                for (int a = 0; a < NR; ++a) cgDir_[NR*k + a] = cgStep_[NR*k + a];
+            }
+            return;
+        }
+        for (size_t kk = 0; kk < ni; ++kk)
+        {
+            const size_t k = order_[b0 + kk];
+            Row& r = rows[k];
+            double* p = cgDir_.data() + NR*k;
+            const double* d = cgStep_.data() + NR*k;
+            double l[NR], c[NR];
+            for (int a = 0; a < NR; ++a) l[a] = r.lambda[a] + beta*p[a];
+            l[0] = std::max(l[0], r.lo);
+            const double cap = mu*l[0];
+            if (NR == 2)
+            {
+                l[1] = std::max(-cap, std::min(cap, l[1]));
+            }
+            else
+            {
+                const double t = std::sqrt(l[1]*l[1] + l[NR - 1]*l[NR - 1]);
+                if (t > cap)
+                {
+                    const double f = (t > 0) ? cap/t : 0.0;
+                    l[1] *= f;
+                    l[NR - 1] *= f;
+                }
+            }
+            for (int a = 0; a < NR; ++a)
+            {
+                c[a] = l[a] - r.lambda[a];
+                r.lambda[a] = l[a];
+                p[a] = beta*p[a] + d[a];
+            }
+            addImpulse(NR, c, r.KA, r.uA, r.nA, r.KB, r.uB, r.nB);
+        }
     };
     // an island's solve in the statistics: stopped with its last sweep's
     // largest change dv (converged: below tol); a solve without friction
@@ -1654,11 +1730,12 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
     auto sweeps = [&](size_t b0, size_t ni, auto nDofs)
     {
         int it = 0;
-        double dv = 0;
+        double dv = 0, rr = -1;
         for (; it < maxIt; ++it)
         {
-            dv = sweepOnce(b0, ni, it, nDofs);
+            dv = sweepOnce(b0, ni, it, nDofs, conjugate);
             if (dv < tol) { ++it; break; }
+            if (conjugate && it + 1 < maxIt) conjugateStep(b0, ni, rr);
         }
         counted(dv);
         return it;

@@ -92,7 +92,10 @@ struct SystemParameters
     std::string contactModel = "impulse";
     ContactParameters contact;
 
-    // impulse solver (projected Gauss-Seidel)
+    // impulse solver: projected Gauss-Seidel ("pgs"), or its sweeps with
+    // the nonsmooth nonlinear conjugate gradient step of Silcowitz,
+    // Niebe and Erleben (2010) after each ("nncg")
+    std::string solver = "pgs";
     int maxIterations = 50;
     double tolerance = 1e-6;            // [m/s] on velocity changes
     bool exactImpactTiming = false;     // true: split steps at impact times
@@ -562,6 +565,9 @@ private:
         // 1/W_nn, and the inverse of the tangential block (2D: 1/W_tt)
         double invWn, iT[4];
     };
+    //- nncg: each row's change in the last sweep and its search direction
+    //  (NR each, by row)
+    std::vector<double> cgStep_, cgDir_;
     std::vector<SolverRow<2>> rows2_;
     std::vector<SolverRow<3>> rows3_;
     template<int NR> std::vector<SolverRow<NR>>& solverRows();

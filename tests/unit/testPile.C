@@ -9,7 +9,12 @@ using namespace testing_chain;
 
 TEST(Pile, DenseBedRestsWithoutSinkingOrJitter)
 {
+  // with either impulse solver (SystemParameters::solver)
+  for (const std::string solver : {"pgs", "nncg"})
+  {
+    SCOPED_TRACE(solver);
     SystemParameters p = params2D();
+    p.solver = solver;
     p.contact.restitution = 0.4;
     p.contact.friction = 0.5;
     p.maxStep = 1e-4;
@@ -62,6 +67,7 @@ TEST(Pile, DenseBedRestsWithoutSinkingOrJitter)
     // diameter), i.e. speeds well under a mm/s
     EXPECT_LT(worstKE/mass, 1e-6*9.81*s.diameter);
     for (const Chain& c : sys.chains()) EXPECT_GT(c.centre(0).y(), 0.0);
+  }
 }
 
 

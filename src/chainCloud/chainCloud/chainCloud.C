@@ -168,6 +168,21 @@ void Foam::chainCloud::readParameters()
     }
 
     maxSubSteps_ = d.getCheckOrDefault<label>("maxSubSteps", 100000, labelMinMax::ge(1));
+    {
+        // the impulse solver: projected Gauss-Seidel, or its sweeps with a
+        // conjugate gradient step after each (with parallelContacts once
+        // every island is swept by pgs: its sweeps go in step with the
+        // other processors')
+        const wordList solvers({"pgs", "nncg"});
+        const word solver(d.getOrDefault<word>("solver", "pgs"));
+        if (!solvers.found(solver))
+        {
+            FatalIOErrorInFunction(d)
+                << "Unknown solver '" << solver << "'" << nl
+                << "    Valid choices: " << solvers << exit(FatalIOError);
+        }
+        params_.solver = solver;
+    }
     params_.maxIterations = d.getCheckOrDefault<label>
         ("maxIterations", params_.maxIterations, labelMinMax::ge(1));
     params_.tolerance = d.getCheckOrDefault<scalar>
