@@ -26,10 +26,10 @@ struct ClumpRun
     bool finite = true;
 };
 
-ClumpRun clump(const std::string& solver, double e, double mu)
+ClumpRun clump(const std::string& solver, double e, double mu, Dimension dim = Dimension::two)
 {
     SystemParameters p;
-    p.dim = Dimension::two;
+    p.dim = dim;
     p.gravity.setZero();
     p.solver = solver;
     p.contact.restitution = e;
@@ -45,11 +45,14 @@ ClumpRun clump(const std::string& solver, double e, double mu)
     {
         for (int j = 0; j < 6; ++j)
         {
-            Chain c = Chain::uniform(Dimension::two, 3, s);
+            // (3D: the clump a layer one fibre thick, the fibres tilted
+            // out of it a little)
+            const double z = (dim == Dimension::three) ? 1.0 : 0.0;
+            Chain c = Chain::uniform(dim, 3, s);
             const Vec3 x(-0.03 + 0.012*i, -0.015 + 0.006*j, 0);
-            const Vec3 a0 = Vec3(1, 0.2*U(rng), 0).normalized();
-            const Vec3 a1 = (a0 + Vec3(0, 0.3*U(rng), 0)).normalized();
-            const Vec3 a2 = (a1 + Vec3(0, 0.3*U(rng), 0)).normalized();
+            const Vec3 a0 = Vec3(1, 0.2*U(rng), 0.1*z*U(rng)).normalized();
+            const Vec3 a1 = (a0 + Vec3(0, 0.3*U(rng), 0.2*z*U(rng))).normalized();
+            const Vec3 a2 = (a1 + Vec3(0, 0.3*U(rng), 0.2*z*U(rng))).normalized();
             c.setAxes(x, {a0, a1, a2});
             // towards the clump's middle, with a spread
             c.setRigidVelocity(Vec3(-0.5*x.x()/0.03 + 0.05*U(rng), -0.5*x.y()/0.015 + 0.05*U(rng), 0), Vec3::Zero());
@@ -60,7 +63,7 @@ ClumpRun clump(const std::string& solver, double e, double mu)
     ClumpRun r;
     const Vec3 P0 = sys.linearMomentum();
     double scale = 0;
-    for (const Chain& c : sys.chains()) scale += c.mass()*c.speeds().head(2).norm();
+    for (const Chain& c : sys.chains()) scale += c.linearMomentum().norm();
     for (int k = 0; k < 400; ++k)
     {
         const double KE = sys.kineticEnergy();
@@ -85,8 +88,8 @@ TEST(Solver, UnknownSolverIsAnInputError)
 }
 
 
-// Inelastic (e = 0), no step gains energy with either solver, capped or
-// not. With restitution the simultaneous contacts of a clump are restituted
+// In 2D and 3D: momentum kept to round-off; inelastic (e = 0), no step
+// gains energy with either solver, capped or not. With restitution the simultaneous contacts of a clump are restituted
 // each at e times its compression impulse (Poisson), which for several
 // contacts at once conserves momentum but may give back a little more
 // energy than was taken: measured in this clump, at most 1.7e-7 of the
@@ -94,15 +97,19 @@ TEST(Solver, UnknownSolverIsAnInputError)
 // sweeps), and 5.1e-4 with pgs stopped at 6 sweeps (nncg: none)
 TEST(Solver, ClumpConservesMomentumAndGainsNoEnergyWithBothSolvers)
 {
-    for (const std::string solver : {"pgs", "nncg"})
+    for (const Dimension dim : {Dimension::two, Dimension::three})
     {
-        for (const double e : {0.0, 0.5})
+        for (const std::string solver : {"pgs", "nncg"})
         {
-            const ClumpRun r = clump(solver, e, 0.5);
-            ASSERT_TRUE(r.finite) << solver;
-            EXPECT_GT(r.capped, 0) << solver << ": no solve reached the cap, the test tests nothing";
-            EXPECT_LT(r.worstP, 1e-12) << solver << " e " << e;
-            if (e == 0) EXPECT_LE(r.worstGain, 1e-12) << solver;
+            for (const double e : {0.0, 0.5})
+            {
+                SCOPED_TRACE(solver + (dim == Dimension::two ? " 2D" : " 3D") + " e " + std::to_string(e));
+                const ClumpRun r = clump(solver, e, 0.5, dim);
+                ASSERT_TRUE(r.finite);
+                EXPECT_GT(r.capped, 0) << "no solve reached the cap: the test tests nothing";
+                EXPECT_LT(r.worstP, 1e-12);
+                if (e == 0) EXPECT_LE(r.worstGain, 1e-12);
+            }
         }
     }
 }
