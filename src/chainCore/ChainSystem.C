@@ -2979,9 +2979,9 @@ void ChainSystem::update()
 }
 
 
-double ChainSystem::stepToImpact(double h)
+void ChainSystem::beginStepStatistics()
 {
-    cutsLeft_ = std::max(p_.maxImpactCuts, 1);
+    // (nContacts, maxOverlap and h are the last sub-step's, set by it)
     stats_.nImpacts = 0;
     stats_.iterations = 0;
     stats_.contactSweeps = 0;
@@ -2993,6 +2993,13 @@ double ChainSystem::stepToImpact(double h)
     stats_.recoverySolves = 0;
     stats_.cappedRecoverySolves = 0;
     stats_.maxRecoveryChange = 0;
+}
+
+
+double ChainSystem::stepToImpact(double h)
+{
+    cutsLeft_ = std::max(p_.maxImpactCuts, 1);
+    beginStepStatistics();
     return substep(h);
 }
 
@@ -3005,17 +3012,7 @@ void ChainSystem::step(double h)
     // would take other sub-steps
     const double tn = t_ + h;
     cutsLeft_ = p_.maxImpactCuts;
-    stats_.nImpacts = 0;
-    stats_.iterations = 0;
-    stats_.contactSweeps = 0;
-    stats_.nSubsteps = 0;
-    stats_.shortened = false;
-    stats_.solves = 0;
-    stats_.cappedSolves = 0;
-    stats_.maxLastChange = 0;
-    stats_.recoverySolves = 0;
-    stats_.cappedRecoverySolves = 0;
-    stats_.maxRecoveryChange = 0;
+    beginStepStatistics();
     double left = h;
     while (left > 1e-12*h)
     {

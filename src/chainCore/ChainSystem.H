@@ -77,6 +77,7 @@ Description
 #include "ContactModel.H"
 #include "KeyCache.H"
 #include "Wall.H"
+#include <algorithm>
 #include <functional>
 #include <memory>
 #include <unordered_map>
@@ -131,6 +132,17 @@ struct StepStatistics
     int recoverySolves = 0;
     int cappedRecoverySolves = 0;
     double maxRecoveryChange = 0;
+    //- The solves' counts of s added to these (of the largest changes the
+    //  larger): a caller's sum over steps
+    void addSolves(const StepStatistics& s)
+    {
+        solves += s.solves;
+        cappedSolves += s.cappedSolves;
+        maxLastChange = std::max(maxLastChange, s.maxLastChange);
+        recoverySolves += s.recoverySolves;
+        cappedRecoverySolves += s.cappedRecoverySolves;
+        maxRecoveryChange = std::max(maxRecoveryChange, s.maxRecoveryChange);
+    }
     long contactSweeps = 0;     // contact updates: contacts times sweeps
     int nSubsteps = 0;          // sub-steps (> 1: split at impact times)
     double maxOverlap = 0;      // deepest overlap at the end of the step [m]
@@ -477,6 +489,8 @@ private:
 
     //- One sub-step of at most hMax, shortened at an impact; returns h taken
     double substep(double hMax);
+    //- The step's statistics zeroed (step, stepToImpact), the totals kept
+    void beginStepStatistics();
 
     void indexSegments();
     void computeAccelerations();

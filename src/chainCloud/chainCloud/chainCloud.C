@@ -1994,12 +1994,7 @@ void Foam::chainCloud::evolve()
     const long steps0 = system_.statistics().totalSteps;
     nIterations_ = 0;
     contactSweeps_ = 0;
-    nSolves_ = 0;
-    nCappedSolves_ = 0;
-    maxLastChange_ = 0;
-    nRecoverySolves_ = 0;
-    nCappedRecovery_ = 0;
-    maxRecoveryChange_ = 0;
+    solves_ = chainCore::StepStatistics();
     coreTime_ = 0;
     contactSteps_ = 0;
     if (halo_.valid()) halo_->resetExchangeTime();
@@ -2063,12 +2058,7 @@ void Foam::chainCloud::evolve()
             coreTime_ += clock.elapsedTime() - tc0;
             const StepStatistics& s = system_.statistics();
             nIterations_ += s.iterations;
-            nSolves_ += s.solves;
-            nCappedSolves_ += s.cappedSolves;
-            maxLastChange_ = max(maxLastChange_, s.maxLastChange);
-            nRecoverySolves_ += s.recoverySolves;
-            nCappedRecovery_ += s.cappedRecoverySolves;
-            maxRecoveryChange_ = max(maxRecoveryChange_, s.maxRecoveryChange);
+            solves_.addSolves(s);
             contactSweeps_ += scalar(s.contactSweeps);
             contactSteps_ += scalar(s.nContacts);
             nContacts_ = max(nContacts_, label(s.nContacts));
@@ -2260,10 +2250,11 @@ void Foam::chainCloud::info() const
     const label iN = r.sum(e.n), iM = r.sum(e.m), iKE = r.sum(KE);
     const label iSub = r.max(nSubsteps_), iIt = r.max(nIterations_);
     const label iCon = r.sum(nContacts_);
-    const label iSolves = r.sum(nSolves_), iCapped = r.sum(nCappedSolves_);
-    const label iLast = r.max(maxLastChange_);
-    const label iRec = r.sum(nRecoverySolves_), iRecCapped = r.sum(nCappedRecovery_);
-    const label iRecLast = r.max(maxRecoveryChange_);
+    const label iSolves = r.sum(solves_.solves), iCapped = r.sum(solves_.cappedSolves);
+    const label iLast = r.max(solves_.maxLastChange);
+    const label iRec = r.sum(solves_.recoverySolves);
+    const label iRecCapped = r.sum(solves_.cappedRecoverySolves);
+    const label iRecLast = r.max(solves_.maxRecoveryChange);
     const label iOver = r.max(maxOverlap_), iJoint = r.max(maxJointError_);
     const label iWall = r.sum(nCentresAtWall_);
     reductions::range iOwned, iGhost, iCore, iSweep, iExTime;
@@ -2304,8 +2295,8 @@ void Foam::chainCloud::info() const
     {
         // (each solve sweeps each island of chains in contact until its
         // last sweep changed no relative velocity by tolerance, or
-        // maxIterations times; in parallel summed over the processors)
-        // (velocities, then the split impulse's pseudo-velocities)
+        // maxIterations times: the velocities' solves, then the split
+        // impulse's; in parallel summed over the processors)
         Info<< "    Solves at maxIterations         = "
             << r.label(iCapped) << " of " << r.label(iSolves)
             << " (largest last change " << r[iLast] << " m/s), overlaps "

@@ -225,14 +225,9 @@ private:
     scalar buildTime_ = 0, syncTime_ = 0;
     //- Contact updates of the impulse solver (contacts times sweeps)
     scalar contactSweeps_;
-    //- The impulse solver's islands solved for the velocities over the
-    //  step, those stopped at maxIterations short of the tolerance, and
-    //  the largest change of such a solve's last sweep [m/s]
-    label nSolves_ = 0, nCappedSolves_ = 0;
-    scalar maxLastChange_ = 0;
-    //- The same of the split impulse's solves, which remove overlaps
-    label nRecoverySolves_ = 0, nCappedRecovery_ = 0;
-    scalar maxRecoveryChange_ = 0;
+    //- The impulse solver's solves over the step (their counts in
+    //  StepStatistics, summed by addSolves)
+    chainCore::StepStatistics solves_;
 
     //- Per-segment numbers of the chain core's chains (chain, segment)
     //  for the owned chains, by chain id
