@@ -68,6 +68,12 @@ void bucketSort
 
 } // End namespace
 
+const std::vector<std::string>& SystemParameters::solvers()
+{
+    static const std::vector<std::string> names{"pgs", "nncg"};
+    return names;
+}
+
 void SystemParameters::check() const
 {
     auto fail = [](const std::string& entry, const std::string& rule)
@@ -75,9 +81,12 @@ void SystemParameters::check() const
         throw InputError("entry '" + entry + "' is out of range: " + rule);
     };
     if (dim == Dimension::two && gravity.z() != 0) fail("gravity", "in 2D it must lie in the xy-plane");
-    if (solver != "pgs" && solver != "nncg")
+    const std::vector<std::string>& valid = solvers();
+    if (std::find(valid.begin(), valid.end(), solver) == valid.end())
     {
-        throw InputError("unknown solver '" + solver + "': valid are pgs, nncg");
+        std::string list;
+        for (const std::string& v : valid) list += (list.empty() ? "" : ", ") + v;
+        throw InputError("unknown solver '" + solver + "': valid are " + list);
     }
     if (maxIterations < 1) fail("maxIterations", ">= 1");
     if (!(tolerance > 0)) fail("tolerance", "> 0");

@@ -97,6 +97,8 @@ struct SystemParameters
     // the nonsmooth nonlinear conjugate gradient step of Silcowitz,
     // Niebe and Erleben (2010) after each ("nncg")
     std::string solver = "pgs";
+    //- The solver names, in the order input errors list them
+    static const std::vector<std::string>& solvers();
     int maxIterations = 50;
     double tolerance = 1e-6;            // [m/s] on velocity changes
     bool exactImpactTiming = false;     // true: split steps at impact times

@@ -173,7 +173,8 @@ void Foam::chainCloud::readParameters()
         // conjugate gradient step after each (with parallelContacts once
         // every island is swept by pgs: its sweeps go in step with the
         // other processors')
-        const wordList solvers({"pgs", "nncg"});
+        wordList solvers;
+        for (const std::string& s : SystemParameters::solvers()) solvers.append(word(s));
         const word solver(d.getOrDefault<word>("solver", "pgs"));
         if (!solvers.found(solver))
         {
