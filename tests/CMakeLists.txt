@@ -59,7 +59,8 @@ foreach(dir ${CASE_DIRS})
 endforeach()
 
 # Regression suite: every tutorial's test mode (./Allrun -test) against the
-# references in regression/references (tolerances: regression/tolerances.json);
+# references in regression/references (tolerances: regression/tolerances.json),
+# and on 2 processors where it has an Allrun-parallel;
 # regression.check fails when a tutorial has no regression test
 add_test(NAME regression.check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/regression/run --check)
 set_tests_properties(regression.check PROPERTIES TIMEOUT 120 LABELS regression)
@@ -71,6 +72,14 @@ foreach(allrun ${TUTORIAL_ALLRUNS})
            COMMAND ${CMAKE_COMMAND} -E env REGRESSION_DIR=${CMAKE_CURRENT_BINARY_DIR}/regression
                    bash ${CMAKE_CURRENT_SOURCE_DIR}/regression/run ${tname})
   set_tests_properties(regression.${tname} PROPERTIES TIMEOUT 1200 LABELS regression)
+  # the same test mode on 2 processors (Allrun-parallel -test) against the
+  # same serial references, within the same seed-to-seed tolerances
+  if(EXISTS ${tdir}/Allrun-parallel)
+    add_test(NAME regression.${tname}.parallel
+             COMMAND ${CMAKE_COMMAND} -E env REGRESSION_DIR=${CMAKE_CURRENT_BINARY_DIR}/regression
+                     bash ${CMAKE_CURRENT_SOURCE_DIR}/regression/run --parallel ${tname})
+    set_tests_properties(regression.${tname}.parallel PROPERTIES TIMEOUT 1200 LABELS regression PROCESSORS 2)
+  endif()
 endforeach()
 
 # Long runs of the tutorials under load from a second process (tests/long/run)

@@ -241,6 +241,9 @@ def check():
         allrun = open(os.path.join(ROOT, 'tutorials', t, 'Allrun')).read()
         if 'isTest' not in allrun:
             fails.append('%s: its Allrun has no -test mode (isTest "$@")' % t)
+        par = os.path.join(ROOT, 'tutorials', t, 'Allrun-parallel')
+        if os.path.exists(par) and 'isTest' not in open(par).read():
+            fails.append('%s: its Allrun-parallel has no -test mode (isTest "$@")' % t)
         if 'etc/paraview/' not in allrun:
             fails.append('%s: its Allrun renders no ParaView picture (etc/paraview/renderChains.py)' % t)
         if t not in EXTRACTORS:
