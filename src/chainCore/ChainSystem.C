@@ -1319,6 +1319,28 @@ int ChainSystem::solve(std::vector<Contact>& cs, bool friction, bool warmed, Row
 namespace
 {
 
+// The tangential impulse (l[1], and l[NR - 1] in 3D) onto the friction
+// cone of radius cap: clipped in 2D, scaled back to the circle in 3D (the
+// sweeps' projection and nncg's)
+template<int NR>
+inline void projectOnFrictionCone(double* l, const double cap)
+{
+    if (NR == 2)
+    {
+        l[1] = std::max(-cap, std::min(cap, l[1]));
+    }
+    else
+    {
+        const double t = std::sqrt(l[1]*l[1] + l[NR - 1]*l[NR - 1]);
+        if (t > cap)
+        {
+            const double f = (t > 0) ? cap/t : 0.0;
+            l[1] *= f;
+            l[NR - 1] *= f;
+        }
+    }
+}
+
 // One projected Gauss-Seidel update of a contact row (solveT): the
 // relative velocity from the chains' speeds, the normal impulse projected
 // on [lo, inf), the tangential one on the friction cone, the change applied
@@ -1336,32 +1358,29 @@ inline double relaxRow(Row& r, const double mu, double* step = nullptr)
     for (int j = 0; j < nB; ++j)
         for (int k = 0; k < NR; ++k) v[k] -= r.JB[k + NR*j]*r.uB[j];
 
-    double d[NR];
-    const double ln = std::max(r.lo, r.lambda[0] - (v[0] - r.target)*r.invWn);
-    d[0] = ln - r.lambda[0];
-    const double cap = mu*ln;
+    double d[NR], l[NR];
+    l[0] = std::max(r.lo, r.lambda[0] - (v[0] - r.target)*r.invWn);
+    d[0] = l[0] - r.lambda[0];
+    const double cap = mu*l[0];
     if (NR == 2)
     {
         const double vt = v[1] + r.W[1]*d[0];
-        double lt = (cap > 0) ? r.lambda[1] - vt*r.iT[0] : 0.0;
-        lt = std::max(-cap, std::min(cap, lt));
-        d[1] = lt - r.lambda[1];
+        l[1] = (cap > 0) ? r.lambda[1] - vt*r.iT[0] : 0.0;
     }
     else
     {
         const double vt1 = v[1] + r.W[1]*d[0];
         const double vt2 = v[NR - 1] + r.W[NR - 1]*d[0];
-        double l1 = 0, l2 = 0;
+        l[1] = 0;
+        l[NR - 1] = 0;
         if (cap > 0)
         {
-            l1 = r.lambda[1] - (r.iT[0]*vt1 + r.iT[1]*vt2);
-            l2 = r.lambda[NR - 1] - (r.iT[2]*vt1 + r.iT[3]*vt2);
-            const double ln2 = std::sqrt(l1*l1 + l2*l2);
-            if (ln2 > cap) { l1 *= cap/ln2; l2 *= cap/ln2; }
+            l[1] = r.lambda[1] - (r.iT[0]*vt1 + r.iT[1]*vt2);
+            l[NR - 1] = r.lambda[NR - 1] - (r.iT[2]*vt1 + r.iT[3]*vt2);
         }
-        d[1] = l1 - r.lambda[1];
-        d[NR - 1] = l2 - r.lambda[NR - 1];
     }
+    projectOnFrictionCone<NR>(l, cap);
+    for (int k = 1; k < NR; ++k) d[k] = l[k] - r.lambda[k];
     bool any = false;
     for (int k = 0; k < NR; ++k) { any = any || d[k] != 0; r.lambda[k] += d[k]; }
     if (step)
@@ -1697,21 +1716,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
             double l[NR], c[NR];
             for (int a = 0; a < NR; ++a) l[a] = r.lambda[a] + beta*p[a];
             l[0] = std::max(l[0], r.lo);
-            const double cap = mu*l[0];
-            if (NR == 2)
-            {
-                l[1] = std::max(-cap, std::min(cap, l[1]));
-            }
-            else
-            {
-                const double t = std::sqrt(l[1]*l[1] + l[NR - 1]*l[NR - 1]);
-                if (t > cap)
-                {
-                    const double f = (t > 0) ? cap/t : 0.0;
-                    l[1] *= f;
-                    l[NR - 1] *= f;
-                }
-            }
+            projectOnFrictionCone<NR>(l, mu*l[0]);
             for (int a = 0; a < NR; ++a)
             {
                 c[a] = l[a] - r.lambda[a];
