@@ -66,6 +66,15 @@ void bucketSort
     }
 }
 
+// Ask for the cache lines of an object read soon (a contact record, 192
+// bytes: three lines), so that reads out of order overlap
+template<class T>
+inline void prefetchContact(const T* p)
+{
+    const char* b = reinterpret_cast<const char*>(p);
+    for (size_t o = 0; o < sizeof(T); o += 64) __builtin_prefetch(b + o);
+}
+
 } // End namespace
 
 const std::vector<std::string>& SystemParameters::solvers()
@@ -824,18 +833,25 @@ void ChainSystem::narrowPhase
         }
     };
     // along the axis, then (stable) by band: bands, each along the axis
+    // (each contact's place, band and key taken in one pass in order: the
+    // sorts then read 8-byte arrays, not the contacts out of order, which
+    // at a million contacts missed the cache at every read)
     auto& along = alongScratch_;
+    auto& bandOf = bandScratch_;
+    auto& keyOf = keyOfScratch_;
     along.resize(n);
+    bandOf.resize(n);
+    keyOf.resize(n);
     for (size_t k = 0; k < n; ++k)
     {
-        along[k] = ordered(out[k].pA.dot(across));
+        const Contact& c = out[k];
+        along[k] = ordered(c.pA.dot(across));
+        bandOf[k] = ordered(std::floor(c.pA.dot(up)/band));
+        keyOf[k] = c.key;
         h[k] = {along[k], uint32_t(k)};
     }
     radix();
-    for (auto& e : h)
-    {
-        e.first = ordered(std::floor(out[e.second].pA.dot(up)/band));
-    }
+    for (auto& e : h) e.first = bandOf[e.second];
     radix();
     // the same band and place (a symmetric pile) in the order of their
     // keys, not of the broad phase's cells, which depend on all the
@@ -856,16 +872,23 @@ void ChainSystem::narrowPhase
                 h.begin() + i, h.begin() + j,
                 [&](const std::pair<uint64_t, uint32_t>& a, const std::pair<uint64_t, uint32_t>& b)
                 {
-                    return out[a.second].key < out[b.second].key;
+                    return keyOf[a.second] < keyOf[b.second];
                 }
             );
         }
         i = j;
     }
+    // the contacts gathered in that order, each fetched a few ahead (the
+    // reads out of order are then overlapped, not waited for one by one)
     auto& sorted = sortScratch_;
     sorted.clear();
     sorted.reserve(n);
-    for (const auto& e : h) sorted.push_back(out[e.second]);
+    constexpr size_t ahead = 8;
+    for (size_t i = 0; i < n; ++i)
+    {
+        if (i + ahead < n) prefetchContact(&out[h[i + ahead].second]);
+        sorted.push_back(out[h[i].second]);
+    }
     out.swap(sorted);
 }
 
@@ -2081,8 +2104,14 @@ void ChainSystem::store
     }
     cache.clear();
     cache.reserve(cs.size());
-    for (const auto& e : keyOrder_)
+    // (each contact's impulse fetched a few ahead: the contacts are read
+    // out of their order)
+    constexpr size_t ahead = 8;
+    const size_t n = keyOrder_.size();
+    for (size_t i = 0; i < n; ++i)
     {
+        if (i + ahead < n) __builtin_prefetch(&cs[keyOrder_[i + ahead].second].lambda);
+        const auto& e = keyOrder_[i];
         const Vec3& l = cs[e.second].lambda;
         if (l(0) > 0) cache.insert(e.first, l);
     }
@@ -2098,6 +2127,13 @@ void ChainSystem::keyOrder(const std::vector<Contact>& cs) const
     const uint64_t stray = strayKeys();
     const size_t nSeg = size_t(nSegments());
     auto& kv = keyScratch_;
+    // the same keys in the same order as the last call's (the end of a
+    // sub-step's contacts taken again by the next one: a bed at rest), for
+    // the same segments: the order found then holds
+    bool same = (kv.size() == n && keyOrder_.size() == n && keyOrderSegments_ == nSeg);
+    for (size_t k = 0; k < n && same; ++k) same = (kv[k].first == cs[k].key);
+    if (same) return;
+    keyOrderSegments_ = nSeg;
     kv.resize(n);
     for (size_t k = 0; k < n; ++k) kv[k] = {cs[k].key, uint32_t(k)};
     // by the key's first segment; bucket nSeg: the stray keys

@@ -733,10 +733,13 @@ private:
     mutable std::vector<Contact> sortScratch_;
     std::vector<char> chainMark_;                // chainsOf's marks
     mutable std::vector<std::pair<uint64_t, uint32_t>> heightScratch_, heightScratch2_;
-    mutable std::vector<uint64_t> alongScratch_;
+    mutable std::vector<uint64_t> alongScratch_, bandScratch_, keyOfScratch_;
     mutable std::vector<size_t> radixCount_;
     //- keyOrder's result: (key, contact) by key, and its scratch
     mutable std::vector<std::pair<uint64_t, uint32_t>> keyOrder_, keyScratch_;
+    //- The segment count keyOrder_ was found for (keyScratch_ holds its
+    //  contacts' keys in their order)
+    mutable size_t keyOrderSegments_ = size_t(-1);
     std::vector<const Vec3*> memoryFound_;
     mutable std::vector<Vec3> boxLo_, boxHi_;       // capsule boxes (narrow phase)
     mutable std::vector<SegmentEnds> segEnds_;      // (narrow phase)
