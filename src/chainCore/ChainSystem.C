@@ -373,6 +373,8 @@ void ChainSystem::indexSegments()
     if (cell != cellSize_) facesDirty_ = true;
     cellSize_ = cell;
     centres_.resize(owner_.size());
+    refStart_.resize(owner_.size());
+    refEnd_.resize(owner_.size());
     segWork_.assign(owner_.size(), 0.0);
     chainSpeed_.assign(chains_.size(), 0.0);
     chainGrow_.assign(chains_.size(), 0.0);
@@ -505,10 +507,13 @@ double ChainSystem::detectionGap(double h, double vMax) const
 
 double ChainSystem::displacement2(const Chain& ch, size_t& k) const
 {
+    // (of the segments' ends: a segment turning about its centre moves
+    // them, and the search's box test, not its centre)
     double d2 = 0;
     for (int i = 0; i < ch.nSegments(); ++i, ++k)
     {
-        d2 = std::max(d2, (ch.centre(i) - centres_[k]).squaredNorm());
+        d2 = std::max(d2, (ch.segmentStart(i) - refStart_[k]).squaredNorm());
+        d2 = std::max(d2, (ch.segmentEnd(i) - refEnd_[k]).squaredNorm());
     }
     return d2;
 }
@@ -590,13 +595,41 @@ void ChainSystem::findCandidates(double maxGap, double d2)
 
 void ChainSystem::searchCandidates(double maxGap)
 {
+    // the centres for the grid; the ends and each segment's box, grown by
+    // its radius and half the gap, for the pairs' box test below
+    const int nAxes = (p_.dim == Dimension::two) ? 2 : 3;
+    searchLo_.resize(centres_.size());
+    searchHi_.resize(centres_.size());
     {
         size_t k = 0;
         for (const Chain& ch : chains_)
         {
-            for (int i = 0; i < ch.nSegments(); ++i) centres_[k++] = ch.centre(i);
+            for (int i = 0; i < ch.nSegments(); ++i, ++k)
+            {
+                centres_[k] = ch.centre(i);
+                refStart_[k] = ch.segmentStart(i);
+                refEnd_[k] = ch.segmentEnd(i);
+                const Vec3 grow = Vec3::Constant(ch.segment(i).radius() + 0.5*maxGap);
+                searchLo_[k] = refStart_[k].cwiseMin(refEnd_[k]) - grow;
+                searchHi_[k] = refStart_[k].cwiseMax(refEnd_[k]) + grow;
+            }
         }
     }
+    // A pair whose boxes so grown do not overlap is no candidate: its
+    // capsules are farther apart than maxGap along an axis, and the narrow
+    // phase's box test (each box grown by the radius and half the pair's
+    // gap, at most maxGap less twice the ends' displacement since: the
+    // list's validity, findCandidates) would skip it until the next
+    // search. The same contacts, from a list that in a bed of slender
+    // segments is a tenth of their bounding spheres' pairs
+    auto apart = [&](const uint32_t a, const uint32_t b, const Vec3& S)
+    {
+        for (int d = 0; d < nAxes; ++d)
+        {
+            if (searchLo_[a](d) > searchHi_[b](d) + S(d) || searchLo_[b](d) + S(d) > searchHi_[a](d)) return true;
+        }
+        return false;
+    };
     // periodic images of the segments near a periodic plane
     images_.clear();
     const std::vector<Vec3>* items = &centres_;
@@ -678,6 +711,7 @@ void ChainSystem::searchCandidates(double maxGap)
             {
                 if (ti == tj && (!self || j - i <= 1)) return;
                 if (exchange_ && !resolvesHere(int(ti), int(tj))) return;
+                if (apart(i, j, Vec3::Zero())) return;
                 candidates_.push_back({i, j, 0});
                 return;
             }
@@ -696,6 +730,7 @@ void ChainSystem::searchCandidates(double maxGap)
             if (b < a) { std::swap(a, b); code = -code; }
             if (segChain_[a] == segChain_[b]) return;
             if (exchange_ && !resolvesHere(int(segChain_[a]), int(segChain_[b]))) return;
+            if (apart(a, b, shiftOf(code))) return;
             candidates_.push_back({a, b, code});
         }
     );
@@ -2169,7 +2204,11 @@ void ChainSystem::takeSegments(size_t k, double& d2)
         const size_t j = first + size_t(i);
         segEnds_[j] = {C.segmentStart(i), C.segmentEnd(i), sp.radius()};
         segMotion_[j] = {C.centre(i), vScratch_[size_t(i)], wScratch_[size_t(i)], sp.mass()};
-        if (candValid_) d2 = std::max(d2, (C.centre(i) - centres_[j]).squaredNorm());
+        if (candValid_)
+        {
+            d2 = std::max(d2, (segEnds_[j].a - refStart_[j]).squaredNorm());
+            d2 = std::max(d2, (segEnds_[j].b - refEnd_[j]).squaredNorm());
+        }
     }
 }
 

@@ -704,6 +704,10 @@ private:
     double cellSize_ = 0;
     double maxExtent_ = 0, minDiameter_ = 0, maxDiameter_ = 0, minMass_ = 0, minRadius_ = 0;
     std::vector<Vec3> centres_;
+    //- Each segment's ends at the search (the candidates' displacements
+    //  are their ends': the search's box test holds for rotations too),
+    //  and its box there grown by its radius and half the search's gap
+    std::vector<Vec3> refStart_, refEnd_, searchLo_, searchHi_;
     std::vector<Candidate> candidates_, candScratch_;
     std::vector<Periodic> periodic_;
     std::vector<Vec3> allCentres_;          // segments, then their images
