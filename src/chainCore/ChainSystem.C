@@ -838,6 +838,8 @@ void ChainSystem::narrowPhase
     const size_t n = out.size();
     auto& h = heightScratch_;
     auto& t = heightScratch2_;
+    // (the last call's order, if it had as many contacts: tried first below)
+    const bool hadOrder = (h.size() == n);
     h.resize(n);
     t.resize(n);
     auto ordered = [](double x)
@@ -883,8 +885,43 @@ void ChainSystem::narrowPhase
         along[k] = ordered(c.pA.dot(across));
         bandOf[k] = ordered(std::floor(c.pA.dot(up)/band));
         keyOf[k] = c.key;
-        h[k] = {along[k], uint32_t(k)};
     }
+    // The last call's order, taken to these contacts' band, place and key
+    // by insertion: in a bed at rest the contacts and their order stay from
+    // step to step but for a few neighbours whose places differ by
+    // round-off, and the sorts below are skipped. When the triples are
+    // distinct their order is unique, the one the sorts give; given up
+    // (and sorted) when two are equal, or the order was far from them
+    if (hadOrder && n > 0)
+    {
+        auto before = [&](const uint32_t a, const uint32_t b)
+        {
+            if (bandOf[a] != bandOf[b]) return bandOf[a] < bandOf[b];
+            if (along[a] != along[b]) return along[a] < along[b];
+            return keyOf[a] < keyOf[b];
+        };
+        size_t moves = 0;
+        const size_t maxMoves = n;
+        bool strict = true;
+        for (size_t i = 1; i < n && strict; ++i)
+        {
+            const auto v = h[i];
+            size_t j = i;
+            for (; j > 0 && before(v.second, h[j - 1].second); --j)
+            {
+                h[j] = h[j - 1];
+                if (++moves > maxMoves) break;
+            }
+            h[j] = v;
+            strict = moves <= maxMoves && (j == 0 || before(h[j - 1].second, v.second));
+        }
+        if (strict)
+        {
+            gatherSorted(out, h);
+            return;
+        }
+    }
+    for (size_t k = 0; k < n; ++k) h[k] = {along[k], uint32_t(k)};
     radix();
     for (auto& e : h) e.first = bandOf[e.second];
     radix();
@@ -913,16 +950,26 @@ void ChainSystem::narrowPhase
         }
         i = j;
     }
+    gatherSorted(out, h);
+}
+
+
+void ChainSystem::gatherSorted
+(
+    std::vector<Contact>& out, const std::vector<std::pair<uint64_t, uint32_t>>& order
+) const
+{
     // the contacts gathered in that order, each fetched a few ahead (the
     // reads out of order are then overlapped, not waited for one by one)
+    const size_t n = out.size();
     auto& sorted = sortScratch_;
     sorted.clear();
     sorted.reserve(n);
     constexpr size_t ahead = 8;
     for (size_t i = 0; i < n; ++i)
     {
-        if (i + ahead < n) prefetchContact(&out[h[i + ahead].second]);
-        sorted.push_back(out[h[i].second]);
+        if (i + ahead < n) prefetchContact(&out[order[i + ahead].second]);
+        sorted.push_back(out[order[i].second]);
     }
     out.swap(sorted);
 }

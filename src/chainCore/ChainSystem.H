@@ -737,6 +737,11 @@ private:
     mutable std::vector<Contact> sortScratch_;
     std::vector<char> chainMark_;                // chainsOf's marks
     mutable std::vector<std::pair<uint64_t, uint32_t>> heightScratch_, heightScratch2_;
+    //- out in the order of order's second members (narrowPhase)
+    void gatherSorted
+    (
+        std::vector<Contact>& out, const std::vector<std::pair<uint64_t, uint32_t>>& order
+    ) const;
     mutable std::vector<uint64_t> alongScratch_, bandScratch_, keyOfScratch_;
     mutable std::vector<size_t> radixCount_;
     //- keyOrder's result: (key, contact) by key, and its scratch
