@@ -342,6 +342,7 @@ void ChainSystem::indexSegments()
 {
     owner_.clear();
     segReach_.clear();
+    segRadius_.clear();
     segChain_.clear();
     chainFirst_.clear();
     maxExtent_ = 0;
@@ -359,6 +360,7 @@ void ChainSystem::indexSegments()
             segChain_.push_back(uint32_t(c));
             const SegmentProperties& sp = chains_[c].segment(s);
             segReach_.push_back(0.5*sp.length + sp.radius());
+            segRadius_.push_back(sp.radius());
             maxExtent_ = std::max(maxExtent_, sp.length + sp.diameter);
             minDiameter_ = std::min(minDiameter_, sp.diameter);
             maxDiameter_ = std::max(maxDiameter_, sp.diameter);
@@ -595,11 +597,8 @@ void ChainSystem::findCandidates(double maxGap, double d2)
 
 void ChainSystem::searchCandidates(double maxGap)
 {
-    // the centres for the grid; the ends and each segment's box, grown by
-    // its radius and half the gap, for the pairs' box test below
+    // the centres for the grid, the ends for the pairs' box test below
     const int nAxes = (p_.dim == Dimension::two) ? 2 : 3;
-    searchLo_.resize(centres_.size());
-    searchHi_.resize(centres_.size());
     {
         size_t k = 0;
         for (const Chain& ch : chains_)
@@ -609,9 +608,6 @@ void ChainSystem::searchCandidates(double maxGap)
                 centres_[k] = ch.centre(i);
                 refStart_[k] = ch.segmentStart(i);
                 refEnd_[k] = ch.segmentEnd(i);
-                const Vec3 grow = Vec3::Constant(ch.segment(i).radius() + 0.5*maxGap);
-                searchLo_[k] = refStart_[k].cwiseMin(refEnd_[k]) - grow;
-                searchHi_[k] = refStart_[k].cwiseMax(refEnd_[k]) + grow;
             }
         }
     }
@@ -622,11 +618,17 @@ void ChainSystem::searchCandidates(double maxGap)
     // list's validity, findCandidates) would skip it until the next
     // search. The same contacts, from a list that in a bed of slender
     // segments is a tenth of their bounding spheres' pairs
+    // (each box grown by the segment's radius and half the gap)
     auto apart = [&](const uint32_t a, const uint32_t b, const Vec3& S)
     {
+        const double ga = segRadius_[a] + 0.5*maxGap, gb = segRadius_[b] + 0.5*maxGap;
         for (int d = 0; d < nAxes; ++d)
         {
-            if (searchLo_[a](d) > searchHi_[b](d) + S(d) || searchLo_[b](d) + S(d) > searchHi_[a](d)) return true;
+            const double loA = std::min(refStart_[a](d), refEnd_[a](d)) - ga;
+            const double hiA = std::max(refStart_[a](d), refEnd_[a](d)) + ga;
+            const double loB = std::min(refStart_[b](d), refEnd_[b](d)) - gb + S(d);
+            const double hiB = std::max(refStart_[b](d), refEnd_[b](d)) + gb + S(d);
+            if (loA > hiB || loB > hiA) return true;
         }
         return false;
     };

@@ -678,6 +678,7 @@ private:
     std::vector<Wall> walls_;
     std::vector<std::pair<int, int>> owner_;    // global segment -> (chain, seg)
     std::vector<double> segReach_;              // half length + radius
+    std::vector<double> segRadius_;
     std::vector<uint32_t> segChain_;            // global segment -> chain
     std::vector<double> segWork_;               // solver work (contactWork)
     std::vector<double> itemReach_;             // segments', then images'
@@ -705,9 +706,8 @@ private:
     double maxExtent_ = 0, minDiameter_ = 0, maxDiameter_ = 0, minMass_ = 0, minRadius_ = 0;
     std::vector<Vec3> centres_;
     //- Each segment's ends at the search (the candidates' displacements
-    //  are their ends': the search's box test holds for rotations too),
-    //  and its box there grown by its radius and half the search's gap
-    std::vector<Vec3> refStart_, refEnd_, searchLo_, searchHi_;
+    //  are their ends': the search's box test holds for rotations too)
+    std::vector<Vec3> refStart_, refEnd_;
     std::vector<Candidate> candidates_, candScratch_;
     std::vector<Periodic> periodic_;
     std::vector<Vec3> allCentres_;          // segments, then their images
