@@ -617,7 +617,7 @@ void ChainSystem::searchCandidates(double maxGap)
     // gap, at most maxGap less twice the ends' displacement since: the
     // list's validity, findCandidates) would skip it until the next
     // search. The same contacts, from a list that in a bed of slender
-    // segments is a tenth of their bounding spheres' pairs
+    // segments is a quarter of their bounding spheres' pairs
     // (each box grown by the segment's radius and half the gap)
     auto apart = [&](const uint32_t a, const uint32_t b, const Vec3& S)
     {
