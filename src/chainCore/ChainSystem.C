@@ -75,6 +75,29 @@ inline void prefetchContact(const T* p)
     for (size_t o = 0; o < sizeof(T); o += 64) __builtin_prefetch(b + o);
 }
 
+// The box of a capsule with axis a-b, grown by grow on every side (the
+// capsule's radius and half a gap: two capsules within the gap have
+// overlapping boxes)
+inline void capsuleBox(const Vec3& a, const Vec3& b, const double grow, Vec3& lo, Vec3& hi)
+{
+    const Vec3 g = Vec3::Constant(grow);
+    lo = a.cwiseMin(b) - g;
+    hi = a.cwiseMax(b) + g;
+}
+
+// Two boxes apart along one of the first nAxes axes
+inline bool boxesApart
+(
+    const Vec3& loA, const Vec3& hiA, const Vec3& loB, const Vec3& hiB, const int nAxes
+)
+{
+    for (int d = 0; d < nAxes; ++d)
+    {
+        if (loA(d) > hiB(d) || loB(d) > hiA(d)) return true;
+    }
+    return false;
+}
+
 } // End namespace
 
 const std::vector<std::string>& SystemParameters::solvers()
@@ -621,16 +644,10 @@ void ChainSystem::searchCandidates(double maxGap)
     // (each box grown by the segment's radius and half the gap)
     auto apart = [&](const uint32_t a, const uint32_t b, const Vec3& S)
     {
-        const double ga = segRadius_[a] + 0.5*maxGap, gb = segRadius_[b] + 0.5*maxGap;
-        for (int d = 0; d < nAxes; ++d)
-        {
-            const double loA = std::min(refStart_[a](d), refEnd_[a](d)) - ga;
-            const double hiA = std::max(refStart_[a](d), refEnd_[a](d)) + ga;
-            const double loB = std::min(refStart_[b](d), refEnd_[b](d)) - gb + S(d);
-            const double hiB = std::max(refStart_[b](d), refEnd_[b](d)) + gb + S(d);
-            if (loA > hiB || loB > hiA) return true;
-        }
-        return false;
+        Vec3 la, ha, lb, hb;
+        capsuleBox(refStart_[a], refEnd_[a], segRadius_[a] + 0.5*maxGap, la, ha);
+        capsuleBox(refStart_[b], refEnd_[b], segRadius_[b] + 0.5*maxGap, lb, hb);
+        return boxesApart(la, ha, lb + S, hb + S, nAxes);
     };
     // periodic images of the segments near a periodic plane
     images_.clear();
@@ -1012,9 +1029,7 @@ void ChainSystem::forEachContact
     };
     auto box = [&](const SegmentEnds& g, const double halfGap, Vec3& l, Vec3& u)
     {
-        const Vec3 grow = Vec3::Constant(g.r + halfGap);
-        l = g.a.cwiseMin(g.b) - grow;
-        u = g.a.cwiseMax(g.b) + grow;
+        capsuleBox(g.a, g.b, g.r + halfGap, l, u);
     };
     auto& lo = boxLo_;
     auto& hi = boxHi_;
@@ -1043,11 +1058,7 @@ void ChainSystem::forEachContact
     const int nAxes = (p_.dim == Dimension::two) ? 2 : 3;
     auto apart = [&](const Vec3& loA, const Vec3& hiA, const Vec3& loB, const Vec3& hiB)
     {
-        for (int d = 0; d < nAxes; ++d)
-        {
-            if (loA(d) > hiB(d) || loB(d) > hiA(d)) return true;
-        }
-        return false;
+        return boxesApart(loA, hiA, loB, hiB, nAxes);
     };
 
     GeometricContact gc[2];
