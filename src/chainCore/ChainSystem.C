@@ -319,7 +319,7 @@ bool ChainSystem::decodeContactKey
 {
     // (the indexed count while the index holds: nSegments() sums over the
     // chains, O(chains) a key)
-    const uint64_t nSeg = indexDirty_ ? uint64_t(nSegments()) : uint64_t(owner_.size());
+    const uint64_t nSeg = uint64_t(indexedSegments());
     return decodeContactKey(key, nSeg, a, b, feature, shift);
 }
 
@@ -2220,7 +2220,7 @@ void ChainSystem::keyOrder(const std::vector<Contact>& cs) const
     // not the contacts)
     const size_t n = cs.size();
     const uint64_t stray = strayKeys();
-    const size_t nSeg = size_t(nSegments());
+    const size_t nSeg = size_t(indexedSegments());
     auto& kv = keyScratch_;
     // the same keys in the same order as the last call's (the end of a
     // sub-step's contacts taken again by the next one: a bed at rest), for
@@ -2231,6 +2231,16 @@ void ChainSystem::keyOrder(const std::vector<Contact>& cs) const
     keyOrderSegments_ = nSeg;
     kv.resize(n);
     for (size_t k = 0; k < n; ++k) kv[k] = {cs[k].key, uint32_t(k)};
+    // few contacts among many segments (a dilute cloud): sorted whole, in
+    // O(n log n), not by a count over every segment, O(segments) a call
+    // (the buckets follow the keys' order, the stray keys above all others:
+    // the same order)
+    if (16*n < nSeg)
+    {
+        keyOrder_ = kv;
+        std::sort(keyOrder_.begin(), keyOrder_.end());
+        return;
+    }
     // by the key's first segment; bucket nSeg: the stray keys
     bucketSort
     (
@@ -2747,11 +2757,31 @@ double ChainSystem::substep(double hMax)
         }
     }
 
-    // kick (a soft model's goes with the drift below)
-    if (impulsive)
+    // kick (a soft model's goes with the drift below): each chain in a
+    // contact when the pass over the contacts below first meets it (its
+    // speeds and acceleration read there anyway), every other one with its
+    // drift, before its speeds are first read; only with an exchange
+    // (parallelContacts once: the shared chains' speeds go to the other
+    // processors) all of them here. A pass over every chain's speeds and
+    // accelerations fewer a sub-step (a dilute cloud of 100,000 chains
+    // spent 3 % of its time in it, each chain a miss in the cache)
+    std::vector<char>& kicked = kicked_;
+    const bool kickAll = impulsive && exchange_;
+    if (kickAll)
     {
         for (Chain& c : chains_) c.speedsRef() += 0.5*h*c.acceleration();
     }
+    else if (impulsive)
+    {
+        kicked.assign(chains_.size(), 0);
+    }
+    auto kick = [&](const int k)
+    {
+        if (kicked[size_t(k)]) return;
+        kicked[size_t(k)] = 1;
+        Chain& c = chains_[size_t(k)];
+        c.speedsRef() += 0.5*h*c.acceleration();
+    };
 
     bool pseudo = false;
     if (impulsive && (!contacts_.empty() || exchange_))
@@ -2770,6 +2800,11 @@ double ChainSystem::substep(double hMax)
         for (Contact& c : contacts_)
         {
             c.lo = 0;
+            if (!kickAll)
+            {
+                kick(c.ca);
+                if (c.nB > 0) kick(c.cb);
+            }
             const double vn = normalVelocity(c);
             double a = -1;      // not taken
             if (resting(c.gap, vn))
@@ -2895,6 +2930,7 @@ double ChainSystem::substep(double hMax)
         Chain& c = chains_[k];
         if (impulsive)
         {
+            if (!kickAll) kick(int(k));
             c.drift(h);
             // the split impulse's pseudo-speeds moved the positions only
             if

@@ -172,7 +172,14 @@ public:
 
     //- Replace the state of chain k by c (the same segments): keeps the
     //  contact memory, so warm starts and tangential springs carry on
-    void setChain(int k, const Chain& c) { chains_[k] = c; dirty_ = true; scanValid_ = false; }
+    void setChain(int k, const Chain& c)
+    {
+        // (another number of segments or speeds: the segments indexed anew)
+        if (chains_[k].nSegments() != c.nSegments() || chains_[k].nDofs() != c.nDofs()) indexDirty_ = true;
+        chains_[k] = c;
+        dirty_ = true;
+        scanValid_ = false;
+    }
 
     //- Warm-start impulses and tangential springs, keyed by the global
     //  segment indices (chains in the order they were added); for restarts
@@ -217,7 +224,7 @@ public:
     //  the contact memory sets them aside when it sorts
     uint64_t strayKeys() const
     {
-        const uint64_t n = uint64_t(nSegments());
+        const uint64_t n = uint64_t(indexedSegments());
         return n < (uint64_t(1) << 28) ? n << 36 : uint64_t(-1);
     }
 
@@ -294,6 +301,14 @@ public:
         int n = 0;
         for (const Chain& c : chains_) n += c.nSegments();
         return n;
+    }
+
+    //- nSegments(), the indexed count while the index holds (nSegments()
+    //  sums over the chains: at 100,000 chains a pass over every chain, a
+    //  miss in the cache each, which the contact memory made twice a call)
+    int indexedSegments() const
+    {
+        return indexDirty_ ? nSegments() : int(owner_.size());
     }
 
     double time() const { return t_; }
@@ -736,6 +751,7 @@ private:
     std::vector<double> approachScratch_;
     mutable std::vector<Contact> sortScratch_;
     std::vector<char> chainMark_;                // chainsOf's marks
+    std::vector<char> kicked_;                   // substep: the chains kicked
     mutable std::vector<std::pair<uint64_t, uint32_t>> heightScratch_, heightScratch2_;
     //- out in the order of order's second members (narrowPhase)
     void gatherSorted
