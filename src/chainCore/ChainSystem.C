@@ -127,6 +127,7 @@ void SystemParameters::check() const
     if (!(motionFraction > 0 && motionFraction <= 4)) fail("motionFraction", "0 < f <= 4");
     if (!(springFraction > 0 && springFraction <= 1)) fail("springFraction", "0 < f <= 1");
     if (!(softFraction > 0 && softFraction <= 0.5)) fail("softFraction", "0 < f <= 0.5");
+    if (!(searchMarginMax >= 1 && searchMarginMax <= 10)) fail("searchMarginMax", "1 <= f <= 10");
     contact.check();
 }
 
@@ -392,9 +393,11 @@ void ChainSystem::indexSegments()
     }
     minRadius_ = minDiameter_/2;
     // wide enough that every pair closing within a step (speed times step
-    // up to motionFraction diameters, both sides) is a candidate
-    const double cell =
-        maxExtent_ + std::max(2.0, 2*p_.motionFraction + 0.5)*maxDiameter_;
+    // up to motionFraction diameters, both sides) is a candidate (the
+    // detection gaps' bound); the search's margin at least that, wider
+    // where findCandidates widened it
+    baseMargin_ = std::max(2.0, 2*p_.motionFraction + 0.5)*maxDiameter_;
+    const double cell = maxExtent_ + std::max(1.0, marginFactor_)*baseMargin_;
     if (cell != cellSize_) facesDirty_ = true;
     cellSize_ = cell;
     centres_.resize(owner_.size());
@@ -524,7 +527,7 @@ double ChainSystem::detectionGap(double h, double vMax) const
 {
     const double g = p_.gravity.norm();
     const double gap = 2*vMax*h + g*h*h + 0.1*minDiameter_;
-    return std::min(gap, cellSize_ - maxExtent_);
+    return std::min(gap, baseMargin_);
 }
 
 
@@ -613,8 +616,35 @@ void ChainSystem::findCandidates(double maxGap, double d2)
     // the margin left over
     candGap_ = std::max(maxGap, cellSize_ - maxExtent_);
     searchCandidates(candGap_);
+    ++stats_.totalSearches;
     wallMoved_ = 0;
     candValid_ = true;
+    // The margin for the next search. A search costs about as much per
+    // segment as the narrow phase's tests of ten candidate pairs (the
+    // dilute cloud: 300 against some 30 ns), and a list serves until its
+    // segments have used up the margin: where the candidate pairs of two
+    // chains per segment times the sub-steps the list served come below
+    // 10 (a dilute cloud, where the search takes a quarter of the time),
+    // the next search's margin is half as wide again, up to
+    // searchMarginMax times the base, so that the list lasts longer for a
+    // few more candidates; above 40 (a bed at rest, a drum) it narrows back
+    // towards the base. The contacts are those of any search (the narrow
+    // phase takes each pair within its own gap, which the base margin
+    // bounds), so only the time changes
+    const long served = stats_.totalSteps - lastSearch_ + 1;
+    lastSearch_ = stats_.totalSteps;
+    size_t between = 0;             // (a chain's own pairs aside: more for longer chains)
+    for (const Candidate& c : candidates_) between += (segChain_[c.a] != segChain_[c.b]);
+    const double load = double(between)/double(std::max<size_t>(owner_.size(), 1))*double(served);
+    double factor = marginFactor_;
+    if (load < 10) factor = std::min(p_.searchMarginMax, 1.5*factor);
+    else if (load > 40) factor = std::max(1.0, factor/1.5);
+    if (factor != marginFactor_)
+    {
+        marginFactor_ = factor;
+        cellSize_ = maxExtent_ + marginFactor_*baseMargin_;
+        facesDirty_ = true;         // the faces' cells are the grid's
+    }
 }
 
 
@@ -2600,7 +2630,7 @@ double ChainSystem::pairGrowth(double h, double factor, double v) const
     // half of detectionGap's bound for a pair: v h + (g h^2 + d_min/10)/2,
     // v: the chain's fastest point's speed (for a wall, the fastest wall's)
     const double g = p_.gravity.norm();
-    const double cap = 0.5*std::max(0.0, cellSize_ - maxExtent_);
+    const double cap = 0.5*std::max(0.0, baseMargin_);
     const double vv = factor*v;
     if (!std::isfinite(vv)) return cap;
     return std::min(cap, vv*h + 0.5*(g*h*h + 0.1*minDiameter_));

@@ -112,6 +112,12 @@ struct SystemParameters
 
     bool selfContact = true;            // non-adjacent segments of one chain
 
+    // the search's margin may widen up to this many times its base where
+    // the lists last only a few sub-steps among few candidates (a dilute
+    // cloud: ChainSystem::findCandidates); 1: never. The contacts are the
+    // same either way
+    double searchMarginMax = 3;
+
     void check() const;
 };
 
@@ -153,6 +159,7 @@ struct StepStatistics
 
     // totals
     long totalSteps = 0;
+    long totalSearches = 0;     // the candidates searched for anew
     long totalImpacts = 0;
     double lastImpactTime = -1;
 };
@@ -718,6 +725,11 @@ private:
 
     BroadPhase grid_;
     double cellSize_ = 0;
+    //- The detection gaps' bound (indexSegments), the search's margin in
+    //  its units (findCandidates: at least 1) and the sub-step of the last
+    //  search
+    double baseMargin_ = 0, marginFactor_ = 1;
+    long lastSearch_ = 0;
     double maxExtent_ = 0, minDiameter_ = 0, maxDiameter_ = 0, minMass_ = 0, minRadius_ = 0;
     std::vector<Vec3> centres_;
     //- Each segment's ends at the search (the candidates' displacements

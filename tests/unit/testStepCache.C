@@ -301,3 +301,75 @@ TEST(StepCache, ReusedContactsAreThoseASearchFinds)
         EXPECT_GT(a.kineticEnergy(), 1e-9) << "the drum's chains are at rest";
     }
 }
+
+
+TEST(StepCache, WidenedSearchMarginFindsTheSameContacts)
+{
+    // A dilute cloud of fast chains in a box (1 % of its area): its
+    // candidate lists last a sub-step or two, so the search widens its
+    // margin (SystemParameters::searchMarginMax) and searches less often;
+    // the contacts are those of the narrow phase's own gaps, whatever the
+    // margin, so the cloud must move to the bit as its twin whose margin
+    // stays at the base, with impulse and with Hertz-Mindlin contacts
+    for (const std::string model : {"impulse", "hertzMindlin"})
+    {
+        auto cloud = [&](const double marginMax)
+        {
+            SystemParameters p;
+            p.dim = Dimension::two;
+            p.gravity.setZero();
+            p.contactModel = model;
+            p.contact.restitution = 0.5;
+            p.contact.friction = 0.3;
+            p.maxStep = 1e-4;
+            p.motionFraction = 1;
+            p.searchMarginMax = marginMax;
+            ChainSystem sys(p);
+            const double L = 0.1;
+            sys.addWall(Wall::plane(Vec3(0, 0, 0), Vec3(1, 0, 0)));
+            sys.addWall(Wall::plane(Vec3(L, 0, 0), Vec3(-1, 0, 0)));
+            sys.addWall(Wall::plane(Vec3(0, 0, 0), Vec3(0, 1, 0)));
+            sys.addWall(Wall::plane(Vec3(0, L, 0), Vec3(0, -1, 0)));
+            const SegmentProperties s = rod(2e-3, 3e-4, 1000);
+            std::mt19937 rng(7);
+            std::uniform_real_distribution<double> U(0, 1);
+            for (int k = 0; k < 300; ++k)
+            {
+                const Vec3 c(0.01 + 0.08*U(rng), 0.01 + 0.08*U(rng), 0);
+                const double a = 2*M_PI*U(rng);
+                const Vec3 t(std::cos(a), std::sin(a), 0);
+                Chain ch = Chain::uniform(Dimension::two, 3, s);
+                ch.setStraight(c - 3e-3*t, t);
+                VecX u = VecX::Zero(ch.nDofs());
+                u(0) = 2*(U(rng) - 0.5);
+                u(1) = 2*(U(rng) - 0.5);
+                for (int j = 2; j < ch.nDofs(); ++j) u(j) = 200*(U(rng) - 0.5);
+                ch.setSpeeds(u);
+                sys.addChain(ch);
+            }
+            return sys;
+        };
+        ChainSystem a = cloud(3);
+        ChainSystem b = cloud(1);
+        // (each at its stable step: Hertz-Mindlin's is a few microseconds,
+        // its lists serve many of them, and it searches only somewhat less)
+        const bool soft = (model != "impulse");
+        for (int k = 0; k < (soft ? 20 : 400); ++k)
+        {
+            a.advance(1e-4);
+            b.advance(1e-4);
+        }
+        double worst = 0;
+        for (size_t k = 0; k < a.chains().size(); ++k)
+        {
+            worst = std::max(worst, (a.chains()[k].massCentre() - b.chains()[k].massCentre()).norm());
+            worst = std::max(worst, (a.chains()[k].speeds() - b.chains()[k].speeds()).norm());
+        }
+        ASSERT_TRUE(std::isfinite(a.kineticEnergy())) << model;
+        EXPECT_EQ(worst, 0) << model << ": the cloud searched with a wider margin moved otherwise";
+        const long na = a.statistics().totalSearches, nb = b.statistics().totalSearches;
+        EXPECT_LT(double(na), (soft ? 1.0 : 0.7)*double(nb)) << model << ": " << na << " searches against " << nb;
+        if (model == "impulse") EXPECT_GT(a.statistics().totalImpacts, 0) << "no chain met another or a wall";
+        else EXPECT_GT(a.kineticEnergy(), 0);
+    }
+}
