@@ -397,7 +397,7 @@ void ChainSystem::indexSegments()
     // detection gaps' bound); the search's margin at least that, wider
     // where findCandidates widened it
     baseMargin_ = std::max(2.0, 2*p_.motionFraction + 0.5)*maxDiameter_;
-    const double cell = maxExtent_ + std::max(1.0, marginFactor_)*baseMargin_;
+    const double cell = searchCell();
     if (cell != cellSize_) facesDirty_ = true;
     cellSize_ = cell;
     centres_.resize(owner_.size());
@@ -642,7 +642,7 @@ void ChainSystem::findCandidates(double maxGap, double d2)
     if (factor != marginFactor_)
     {
         marginFactor_ = factor;
-        cellSize_ = maxExtent_ + marginFactor_*baseMargin_;
+        cellSize_ = searchCell();
         facesDirty_ = true;         // the faces' cells are the grid's
     }
 }

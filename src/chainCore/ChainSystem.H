@@ -730,6 +730,8 @@ private:
     //  search
     double baseMargin_ = 0, marginFactor_ = 1;
     long lastSearch_ = 0;
+    //- The grid's cell: the largest segment extent and the search's margin
+    double searchCell() const { return maxExtent_ + marginFactor_*baseMargin_; }
     double maxExtent_ = 0, minDiameter_ = 0, maxDiameter_ = 0, minMass_ = 0, minRadius_ = 0;
     std::vector<Vec3> centres_;
     //- Each segment's ends at the search (the candidates' displacements
