@@ -190,6 +190,12 @@ void Foam::chainCloud::readParameters()
         ("tolerance", params_.tolerance, scalarMinMax::ge(0));
     params_.exactImpactTiming = d.getOrDefault<bool>
         ("exactImpactTiming", params_.exactImpactTiming);
+    params_.maxImpactCuts = d.getCheckOrDefault<label>
+        ("maxImpactCuts", params_.maxImpactCuts, labelMinMax::ge(0));
+    // (the contacts are the same at any margin: only how often the
+    // candidates are searched for changes)
+    params_.searchMarginMax = d.getCheckOrDefault<scalar>
+        ("searchMarginMax", params_.searchMarginMax, scalarMinMax(1, 10));
     params_.maxStep = d.getCheckOrDefault<scalar>
         ("maxStep", params_.maxStep, scalarMinMax::ge(SMALL));
     params_.motionFraction = d.getCheckOrDefault<scalar>
@@ -197,7 +203,7 @@ void Foam::chainCloud::readParameters()
     params_.springFraction = d.getCheckOrDefault<scalar>
         ("springFraction", params_.springFraction, scalarMinMax(SMALL, 1));
     params_.softFraction = d.getCheckOrDefault<scalar>
-        ("softFraction", params_.softFraction, scalarMinMax(SMALL, 1));
+        ("softFraction", params_.softFraction, scalarMinMax(SMALL, 0.5));
     params_.selfContact = d.getOrDefault<bool>("selfContact", params_.selfContact);
 
     // parallel runs: who resolves a contact between processors' chains
