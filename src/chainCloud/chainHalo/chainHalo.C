@@ -119,9 +119,23 @@ struct capsuleSet
             }
             for (size_t i = 0; i < c.a.size(); ++i)
             {
+                // (capsule i's box grown by the reach: a capsule of j
+                // whose box lies outside it is farther than the reach, and
+                // its distance is not needed)
+                const Vec3 loI = c.a[i].cwiseMin(c.b[i]) - Vec3::Constant(c.r[i] + reach);
+                const Vec3 hiI = c.a[i].cwiseMax(c.b[i]) + Vec3::Constant(c.r[i] + reach);
                 for (size_t m = first[j]; m < first[j + 1]; ++m)
                 {
-                    const double d = closestPoints(c.a[i], c.b[i], a[m] + s, b[m] + s).distance
+                    const Vec3 am = a[m] + s, bm = b[m] + s;
+                    if
+                    (
+                        (am.cwiseMin(bm) - Vec3::Constant(r[m]) - hiI).maxCoeff() > 0
+                     || (loI - am.cwiseMax(bm) - Vec3::Constant(r[m])).maxCoeff() > 0
+                    )
+                    {
+                        continue;
+                    }
+                    const double d = closestPoints(c.a[i], c.b[i], am, bm).distance
                         - c.r[i] - r[m];
                     if (d < reach) return true;
                 }
