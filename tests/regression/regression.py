@@ -234,7 +234,8 @@ def tutorials():
 
 
 def check():
-    """Every tutorial has a test mode, a ParaView picture in its Allrun, an
+    """Every tutorial has a test mode, a ParaView picture in its Allrun (or
+    the Allrun.post it runs), an
     extractor, references and a tolerance for each of its quantities."""
     fails = []
     for t in tutorials():
@@ -244,8 +245,13 @@ def check():
         par = os.path.join(ROOT, 'tutorials', t, 'Allrun-parallel')
         if os.path.exists(par) and 'isTest' not in open(par).read():
             fails.append('%s: its Allrun-parallel has no -test mode (isTest "$@")' % t)
-        if 'etc/paraview/' not in allrun:
-            fails.append('%s: its Allrun renders no ParaView picture (etc/paraview/renderChains.py)' % t)
+        # (the picture in Allrun itself or in the Allrun.post it runs)
+        post = os.path.join(ROOT, 'tutorials', t, 'Allrun.post')
+        pictures = allrun
+        if os.path.exists(post) and re.search(r'^\s*\./Allrun\.post\b', allrun, re.M):
+            pictures += open(post).read()
+        if 'etc/paraview/' not in pictures:
+            fails.append('%s: its Allrun renders no ParaView picture (etc/paraview/renderChains.py; in Allrun or the Allrun.post it runs)' % t)
         if t not in EXTRACTORS:
             fails.append('%s: no extractor in tests/regression/regression.py' % t)
         ref = os.path.join(REFS, t + '.json')
