@@ -459,6 +459,44 @@ namespace
         }
     }
 
+    // M^-1 = L^-T L^-1 from the factor: X = L^-1 (lower triangular, by
+    // forward substitution on the unit columns), then the lower triangle
+    // of X^T X, mirrored: n^3/3 multiplications, against n^3 for n solves
+    // (a 3D chain of 3 segments, n = 12: 576 against 1,728, and the
+    // columns independent of each other)
+    template<int N>
+    inline void choleskyInverseT(const double* L, const int nRun, double* Minv)
+    {
+        const int n = (N > 0) ? N : nRun;
+        constexpr int nMax = (N > 0) ? N : 1;
+        double small[nMax*nMax];
+        std::vector<double> large((N > 0) ? 0 : size_t(n)*size_t(n));
+        double* X = (N > 0) ? small : large.data();
+        for (int c = 0; c < n; ++c)
+        {
+            double* x = X + n*c;
+            x[c] = L[c + n*c];
+            for (int i = c + 1; i < n; ++i)
+            {
+                double s = 0;
+                for (int k = c; k < i; ++k) s -= L[i + n*k]*x[k];
+                x[i] = s*L[i + n*i];
+            }
+        }
+        for (int b = 0; b < n; ++b)
+        {
+            const double* xb = X + n*b;
+            for (int a = b; a < n; ++a)
+            {
+                const double* xa = X + n*a;
+                double s = 0;
+                for (int i = a; i < n; ++i) s += xa[i]*xb[i];
+                Minv[a + n*b] = s;
+                Minv[b + n*a] = s;
+            }
+        }
+    }
+
     // the sizes of chains of up to 4 segments (2D: 2 + N, 3D: 3 + 3N;
     // rooted and rigid chains fewer), run-time size otherwise
     #define CHAIN_CORE_SIZES(F, ...) \
@@ -486,7 +524,20 @@ namespace
         CHAIN_CORE_SIZES(choleskySolveT, L, n, x)
     }
 
+    void choleskyInverse(const double* L, const int n, double* Minv)
+    {
+        CHAIN_CORE_SIZES(choleskyInverseT, L, n, Minv)
+    }
+
     #undef CHAIN_CORE_SIZES
+}
+
+
+void Chain::formInverseMass() const
+{
+    Minv_.resize(nDofs_, nDofs_);
+    choleskyInverse(L_.data(), nDofs_, Minv_.data());
+    minvValid_ = true;
 }
 
 

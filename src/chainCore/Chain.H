@@ -190,12 +190,7 @@ public:
         //  first use after each mass update (only chains in contact need it)
         const MatX& inverseMass() const
         {
-            if (!minvValid_)
-            {
-                Minv_ = MatX::Identity(nDofs_, nDofs_);
-                for (int k = 0; k < nDofs_; ++k) solveMass(Minv_.col(k).data());
-                minvValid_ = true;
-            }
+            if (!minvValid_) formInverseMass();
             return Minv_;
         }
 
@@ -266,6 +261,8 @@ private:
     void leverCoefficients();
     //- x <- M^-1 x with the current factor (nDofs numbers)
     void solveMass(double* x) const;
+    //- Minv_ from the current factor (L^-T L^-1)
+    void formInverseMass() const;
     //- Chains of up to this many segments keep their per-segment scratch
     //  (speeds, forces) on the stack (Chain.C: SegmentScratch)
     static constexpr int maxLevers_ = 8;

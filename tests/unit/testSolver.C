@@ -181,12 +181,18 @@ double loadError(const std::vector<Chain>& pile, const std::string& solver, int 
 
 TEST(Solver, CappedSolvesCarryMoreOfAPilesWeightWithNNCG)
 {
-    // (measured: at 20 sweeps 0.68 with pgs, 0.42 with nncg; at 40, 0.52
-    // and 0.34; at 2000, 5e-6 and 5e-7)
+    // The errors summed over solves capped at 20 and at 40 sweeps: nncg's
+    // at one cap alone moves with the rounding of the pile it starts from
+    // by as much as its lead (measured on piles settled 0.25, 0.3, 0.35
+    // and 0.4 s, with M^-1 from n solves and from L^-T L^-1: at 20 sweeps
+    // nncg/pgs 0.62 to 0.79, at 40 sweeps 0.55 to 0.74, both together
+    // 0.64 to 0.76; pgs 0.68 and 0.52 on every pile; at 2000 sweeps 5e-6
+    // and 5e-7)
     const std::vector<Chain> pile = settledPile();
-    const double pgs = loadError(pile, "pgs", 20), nncg = loadError(pile, "nncg", 20);
-    EXPECT_GT(pgs, 0.1) << "20 sweeps carried the pile's weight: the test tests nothing";
-    EXPECT_LT(nncg, 0.75*pgs) << "pgs " << pgs << ", nncg " << nncg;
+    const double pgs = loadError(pile, "pgs", 20) + loadError(pile, "pgs", 40);
+    const double nncg = loadError(pile, "nncg", 20) + loadError(pile, "nncg", 40);
+    EXPECT_GT(pgs, 0.2) << "20 and 40 sweeps carried the pile's weight: the test tests nothing";
+    EXPECT_LT(nncg, 0.8*pgs) << "pgs " << pgs << ", nncg " << nncg;
     EXPECT_LT(loadError(pile, "pgs", 2000), 1e-4);
     EXPECT_LT(loadError(pile, "nncg", 2000), 1e-4);
 }
