@@ -463,18 +463,17 @@ namespace
     // forward substitution on the unit columns), then the lower triangle
     // of X^T X, mirrored: n^3/3 multiplications, against n^3 for n solves
     // (a 3D chain of 3 segments, n = 12: 576 against 1,728, and the
-    // columns independent of each other)
+    // columns independent of each other). In place, no scratch: X in
+    // Minv's lower triangle; entry (a, b), a >= b, of X^T X reads column
+    // a's and b's entries from row a down, which the columns before b and
+    // the rows above a in column b, where the products go, do not hold
     template<int N>
     inline void choleskyInverseT(const double* L, const int nRun, double* Minv)
     {
         const int n = (N > 0) ? N : nRun;
-        constexpr int nMax = (N > 0) ? N : 1;
-        double small[nMax*nMax];
-        std::vector<double> large((N > 0) ? 0 : size_t(n)*size_t(n));
-        double* X = (N > 0) ? small : large.data();
         for (int c = 0; c < n; ++c)
         {
-            double* x = X + n*c;
+            double* x = Minv + n*c;
             x[c] = L[c + n*c];
             for (int i = c + 1; i < n; ++i)
             {
@@ -485,10 +484,10 @@ namespace
         }
         for (int b = 0; b < n; ++b)
         {
-            const double* xb = X + n*b;
+            const double* xb = Minv + n*b;
             for (int a = b; a < n; ++a)
             {
-                const double* xa = X + n*a;
+                const double* xa = Minv + n*a;
                 double s = 0;
                 for (int i = a; i < n; ++i) s += xa[i]*xb[i];
                 Minv[a + n*b] = s;
