@@ -46,22 +46,37 @@ Chain::Chain
 )
 :
     dim_(dim),
-    root_(root),
-    seg_(segments)
+    root_(root)
 {
-    if (seg_.empty())
+    remake(dim, segments.data(), int(segments.size()), root);
+}
+
+
+void Chain::remake(Dimension dim, const SegmentProperties* s, const int n, RootCondition root)
+{
+    if (n < 1)
     {
         throw InputError("a chain needs at least 1 segment");
     }
+    dim_ = dim;
+    root_ = root;
+    seg_.assign(s, s + n);
     const int N = nSegments();
     joints_.assign(std::max(N - 1, 0), JointProperties());
+    rootSpring_ = JointProperties();
+    rootDirection_ = Vec3::UnitX();
+    rigid_ = false;
     nT_ = (root_ == RootCondition::free) ? int(dim_) : 0;
     nR_ = (dim_ == Dimension::two) ? 1 : 3;
     resize();
     mass_ = 0;
-    for (const auto& s : seg_) mass_ += s.mass();
+    for (const auto& sg : seg_) mass_ += sg.mass();
     leverCoefficients();
 
+    // (M^-1 is formed anew before it is read, every entry written first)
+    minvValid_ = false;
+    xb_.setZero();
+    r0_.setZero();
     q_.assign(N, Quat::Identity());
     b_.assign(N, Vec3::Zero());
     t_.assign(N, Vec3::UnitX());
@@ -158,11 +173,17 @@ void Chain::setAxes(const Vec3& start, const std::vector<Vec3>& axes)
 
 void Chain::setConfiguration(const Vec3& start, const std::vector<Quat>& q)
 {
-    if (int(q.size()) != nSegments())
+    setConfiguration(start, q.data(), int(q.size()));
+}
+
+
+void Chain::setConfiguration(const Vec3& start, const Quat* q, const int n)
+{
+    if (n != nSegments())
     {
         throw InputError("setConfiguration: one quaternion per segment expected");
     }
-    q_ = q;
+    q_.assign(q, q + n);
     for (auto& qi : q_) qi.normalize();
     // place the base so that the first end lands on start
     xb_ = start;

@@ -72,6 +72,12 @@ public:
         RootCondition root = RootCondition::free
     );
 
+    //- This chain made anew as the constructor makes one from the n
+    //  segments s (every member as a new chain's), in the storage it holds:
+    //  no allocation when it had as many segments and speeds (a cloud
+    //  setting its chains from their parcels every carrier step)
+    void remake(Dimension dim, const SegmentProperties* s, int n, RootCondition root = RootCondition::free);
+
     //- N equal segments
     static Chain uniform
     (
@@ -90,6 +96,8 @@ public:
 
         //- Full configuration (first end and one quaternion per segment)
         void setConfiguration(const Vec3& start, const std::vector<Quat>& q);
+        //- The same from n quaternions (n: the number of segments)
+        void setConfiguration(const Vec3& start, const Quat* q, int n);
 
         //- Rigid motion: every point moves with v + omega x (x - xc)
         //  about the chain's mass centre xc

@@ -188,6 +188,21 @@ public:
         scanValid_ = false;
     }
 
+    //- The same, chain k set in place by set(chain), which makes it
+    //  anew in the storage it holds (Chain::remake) instead of copying a
+    //  chain made apart: a cloud setting every chain from its parcel every
+    //  carrier step
+    template<class Set>
+    void setChainWith(int k, Set&& set)
+    {
+        Chain& c = chains_[k];
+        const int nSeg = c.nSegments(), nDofs = c.nDofs();
+        set(c);
+        if (c.nSegments() != nSeg || c.nDofs() != nDofs) indexDirty_ = true;
+        dirty_ = true;
+        scanValid_ = false;
+    }
+
     //- Warm-start impulses and tangential springs, keyed by the global
     //  segment indices (chains in the order they were added); for restarts
     struct ContactMemory

@@ -63,6 +63,116 @@ TEST(Exchange, PackedChainComesBackBitForBit)
 }
 
 
+TEST(Exchange, ChainRemadeInPlaceIsANewChain)
+{
+    // a chain made anew in another chain's storage (Chain::remake: a
+    // cloud setting its chains from their parcels) is the chain the
+    // constructor makes, to the bit, whatever the old one was: another
+    // dimension, number of segments, root, rigid limit, loads, speeds, a
+    // formed M^-1, or one of the same structure after some motion
+    const Vec3 g(0, -9.81, 0);
+    for (const Dimension dim : {Dimension::two, Dimension::three})
+    for (const int n : {3, 4})
+    for (const int from : {0, 1, 2})
+    {
+        Chain old = movingChain(dim, n, 11);
+        if (from == 0)
+        {
+            // another structure altogether
+            const Dimension other = (dim == Dimension::two) ? Dimension::three : Dimension::two;
+            old = Chain(other, std::vector<SegmentProperties>(n + 2, rod(0.006, 5e-4)), RootCondition::clamped);
+            old.setRootSpring({1e-3, 1e-6}, Vec3(0, 1, 0));
+            old.setRigid(true);
+        }
+        else if (from == 1)
+        {
+            // the same structure, moved and loaded
+            old.computeAcceleration(g);
+            old.drift(1e-3);
+            for (auto& t : old.externalTorque()) t = Vec3(0, 0, 2e-7);
+        }
+        old.computeAcceleration(g);
+        (void)old.inverseMass();
+
+        std::vector<SegmentProperties> segs(size_t(n), rod(0.004, 8e-4));
+        segs[1].density = 1300;
+        const Chain made = movingChain(dim, n, 5);
+        std::vector<Quat> q;
+        for (int i = 0; i < n; ++i) q.push_back(made.orientation(i));
+        auto set = [&](Chain& c)
+        {
+            c.setAllJoints({1e-6, 1e-9});
+            c.setJoint(0, {2e-6, 0});
+            c.setConfiguration(made.start(), q);
+            c.setSpeeds(made.speeds());
+        };
+        Chain fresh(dim, segs);
+        set(fresh);
+        old.remake(dim, segs.data(), n);
+        set(old);
+        SCOPED_TRACE(testing::Message() << "dim " << int(dim) << " n " << n << " from " << from);
+        EXPECT_TRUE(sameState(old, fresh));
+        EXPECT_EQ(old.rigid(), fresh.rigid());
+        EXPECT_EQ(old.nDofs(), fresh.nDofs());
+        for (int i = 0; i < n; ++i)
+        {
+            EXPECT_EQ(old.centre(i), fresh.centre(i));
+            EXPECT_EQ(old.velocity(i), fresh.velocity(i));
+        }
+        old.computeAcceleration(g);
+        fresh.computeAcceleration(g);
+        EXPECT_EQ(old.acceleration(), fresh.acceleration());
+        EXPECT_EQ(old.inverseMass(), fresh.inverseMass());
+    }
+}
+
+
+TEST(Exchange, ChainSetInPlaceStepsAsAChainSetByCopy)
+{
+    // setChainWith (the chain remade in the system's storage) and setChain
+    // (a copy of a chain made apart) give the same system: a pile of
+    // chains on a floor, one of them set anew halfway, steps alike to the
+    // last bit, contact memory and all
+    SystemParameters p = params2D();
+    ChainSystem a(p), b(p);
+    for (ChainSystem* s : {&a, &b})
+    {
+        s->addWall(Wall::plane(Vec3::Zero(), Vec3::UnitY()));
+        for (int k = 0; k < 4; ++k)
+        {
+            Chain c = Chain::uniform(Dimension::two, 3, rod(0.004, 8e-4));
+            c.setStraight(Vec3(-0.006 + 0.001*k, 0.0005 + 0.0009*k, 0), Vec3(1, 0.05*k, 0));
+            s->addChain(c);
+        }
+    }
+    for (int k = 0; k < 300; ++k) { a.step(1e-4); b.step(1e-4); }
+    const Chain next = movingChain(Dimension::two, 3, 9);
+    std::vector<Quat> q;
+    for (int i = 0; i < 3; ++i) q.push_back(next.orientation(i));
+    const std::vector<SegmentProperties> segs(3, rod(0.004, 8e-4));
+    Chain made(Dimension::two, segs);
+    made.setAllJoints({1e-6, 1e-9});
+    made.setConfiguration(a.chains()[2].start(), q);
+    made.setSpeeds(0.1*next.speeds());
+    a.setChain(2, made);
+    b.setChainWith
+    (
+        2,
+        [&](Chain& c)
+        {
+            c.remake(Dimension::two, segs.data(), 3);
+            c.setAllJoints({1e-6, 1e-9});
+            c.setConfiguration(made.start(), q);
+            c.setSpeeds(made.speeds());
+        }
+    );
+    for (int k = 0; k < 300; ++k) { a.step(1e-4); b.step(1e-4); }
+    for (int k = 0; k < 4; ++k) EXPECT_TRUE(sameState(a.chains()[k], b.chains()[k])) << "chain " << k;
+    EXPECT_GT(a.statistics().nContacts, 0) << "the chains must rest on each other";
+    EXPECT_EQ(a.statistics().nContacts, b.statistics().nContacts);
+}
+
+
 TEST(Exchange, GhostRefreshedFromItsStateStepsLikeTheOriginal)
 {
     // two systems step one falling chain; in the second the chain is

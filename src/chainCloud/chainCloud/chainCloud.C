@@ -853,7 +853,7 @@ void Foam::chainCloud::readCoupling()
 }
 
 
-void Foam::chainCloud::applyForces(scalar h)
+void Foam::chainCloud::applyForces()
 {
     // the owned chains; the ghosts take their owners' loads (chainHalo)
     std::vector<Chain>& chains = system_.chains();
@@ -864,12 +864,22 @@ void Foam::chainCloud::applyForces(scalar h)
         std::vector<Vec3>& T = c.externalTorque();
         for (auto& f : F) f.setZero();
         for (auto& x : T) x.setZero();
-        for (chainForceModel& m : forces_) m.addForces(label(ci), c, F, T, h);
+        for (chainForceModel& m : forces_) m.addForces(label(ci), c, F, T);
     }
     tauForces_ = GREAT;
     for (const chainForceModel& m : forces_)
     {
         tauForces_ = min(tauForces_, m.relaxationTime());
+    }
+}
+
+
+void Foam::chainCloud::transferMomentum(const scalar h)
+{
+    // chain by chain, each model's in turn (the order the sums take)
+    for (label ci = 0; ci < nCoreOwned_; ++ci)
+    {
+        for (chainForceModel& m : forces_) m.transfer(ci, h);
     }
 }
 
@@ -887,9 +897,13 @@ void Foam::chainCloud::depositVolume()
     chainCells_.setSize(size());
     for (const chainParcel& p : *this) chainCells_[k++] = p.cell();
     k = 0;
+    // (each parcel's chain made in one chain's storage)
+    std::unique_ptr<Chain> made;
     for (const chainParcel& p : *this)
     {
-        const Chain c(p.makeChain(dim_));
+        if (made) p.makeChain(dim_, *made);
+        else made.reset(new Chain(p.makeChain(dim_)));
+        const Chain& c = *made;
         const label hint = p.cell();
         const scalar dx = cellSize(hint);
         for (int i = 0; i < c.nSegments(); ++i)
@@ -1776,14 +1790,36 @@ void Foam::chainCloud::buildSystem
     // the ghosts of the neighbours' chains near the processor boundaries
     // (the last step's stored chains are about to go: advancedChain)
     storedAt_.clear();
+    DynamicList<label> ids(parcels.size());
+    for (const chainParcel* p : parcels) ids.append(p->chainId());
+    // serially, the same chains as the core holds (no chain came or
+    // left): each made anew from its parcel in the core's own storage,
+    // the contact memory kept (a copy of every chain made apart, with a
+    // score of allocations each, was a tenth of a coupled step)
+    if
+    (
+        !halo_.valid()
+     && ids.size() == systemIds_.size() && UList<label>(ids) == systemIds_
+     && label(system_.chains().size()) == ids.size()
+    )
+    {
+        forAll(parcels, k)
+        {
+            system_.setChainWith
+            (
+                int(k), [&](Chain& c) { parcels[k]->makeChain(dim_, c); }
+            );
+        }
+        nOwned_ = parcels.size();
+        ownedIds_ = ids;
+        nCoreOwned_ = nOwned_;
+        coreOf_ = identity(nOwned_);
+        nGhosts_ = 0;
+        return;
+    }
     std::vector<Chain> chains;
     chains.reserve(parcels.size());
-    DynamicList<label> ids(parcels.size());
-    for (const chainParcel* p : parcels)
-    {
-        chains.push_back(p->makeChain(dim_));
-        ids.append(p->chainId());
-    }
+    for (const chainParcel* p : parcels) chains.push_back(p->makeChain(dim_));
     nOwned_ = parcels.size();
     ownedIds_ = ids;
     nCoreOwned_ = nOwned_;
@@ -1995,8 +2031,10 @@ void Foam::chainCloud::evolve()
     if (forces_.size())
     {
         for (chainForceModel& m : forces_) m.prepare(system_.chains());
-        applyForces(0);
+        applyForces();
     }
+    // the loads are those of the chains' state (the first sub-step's)
+    bool loadsCurrent = true;
     system_.setTime(t0);
     const long steps0 = system_.statistics().totalSteps;
     nIterations_ = 0;
@@ -2045,9 +2083,11 @@ void Foam::chainCloud::evolve()
             }
             if (forces_.size())
             {
-                applyForces(h);
+                if (!loadsCurrent) applyForces();
+                transferMomentum(h);
                 if (halo_.valid()) halo_->refresh(system_, chainHalo::part::loads);
             }
+            loadsCurrent = false;
             if (parallel)
             {
                 // contacts detected as in serial: at the speed of the

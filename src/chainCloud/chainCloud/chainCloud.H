@@ -237,7 +237,10 @@ private:
     void readParameters();
     void readCoupling();
     void writeExits();
-    void applyForces(scalar h);
+    //- The force models' loads on the owned chains at their state
+    void applyForces();
+    //- Their reaction on the gas over a sub-step of h (coupled models)
+    void transferMomentum(scalar h);
     void stepTooLarge(scalar h, scalar left, const labelList& ids);
     void depositVolume();
     template<class Type>

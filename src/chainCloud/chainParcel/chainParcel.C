@@ -90,6 +90,37 @@ chainCore::Chain Foam::chainParcel::makeChain(chainCore::Dimension dim) const
         segs[i].density = density_[i];
     }
     chainCore::Chain c(dim, segs, chainCore::RootCondition::free);
+    setChainState(c);
+    return c;
+}
+
+
+void Foam::chainParcel::makeChain
+(
+    chainCore::Dimension dim,
+    chainCore::Chain& c
+) const
+{
+    // (the segments on the stack for fibres of up to 16 segments)
+    constexpr label nStack = 16;
+    const label n = nSegments();
+    chainCore::SegmentProperties onStack[nStack];
+    std::vector<chainCore::SegmentProperties> onHeap(n > nStack ? n : 0);
+    chainCore::SegmentProperties* segs = (n > nStack) ? onHeap.data() : onStack;
+    for (label i = 0; i < n; ++i)
+    {
+        segs[i].length = length_[i];
+        segs[i].diameter = diameter_[i];
+        segs[i].density = density_[i];
+    }
+    c.remake(dim, segs, int(n), chainCore::RootCondition::free);
+    setChainState(c);
+}
+
+
+void Foam::chainParcel::setChainState(chainCore::Chain& c) const
+{
+    const label n = nSegments();
     for (label j = 0; j < n - 1; ++j)
     {
         chainCore::JointProperties jp;
@@ -97,7 +128,10 @@ chainCore::Chain Foam::chainParcel::makeChain(chainCore::Dimension dim) const
         jp.damping = damping_[j];
         c.setJoint(j, jp);
     }
-    std::vector<chainCore::Quat> q(n);
+    constexpr label nStack = 16;
+    chainCore::Quat onStack[nStack];
+    std::vector<chainCore::Quat> onHeap(n > nStack ? n : 0);
+    chainCore::Quat* q = (n > nStack) ? onHeap.data() : onStack;
     for (label i = 0; i < n; ++i)
     {
         q[i] = chainCore::Quat
@@ -106,11 +140,13 @@ chainCore::Chain Foam::chainParcel::makeChain(chainCore::Dimension dim) const
             quaternions_[4*i + 2], quaternions_[4*i + 3]
         );
     }
-    c.setConfiguration(chainCore::Vec3(start_.x(), start_.y(), start_.z()), q);
-    chainCore::VecX u(speeds_.size());
+    c.setConfiguration(chainCore::Vec3(start_.x(), start_.y(), start_.z()), q, int(n));
+    chainCore::VecX& u = c.speedsRef();
+    if (speeds_.size() != label(u.size()))
+    {
+        throw chainCore::InputError("setSpeeds: wrong size");
+    }
     forAll(speeds_, k) u(k) = speeds_[k];
-    c.setSpeeds(u);
-    return c;
 }
 
 

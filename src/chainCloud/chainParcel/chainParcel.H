@@ -202,6 +202,14 @@ public:
             //- Build the chain core's chain from this parcel's state
             chainCore::Chain makeChain(chainCore::Dimension dim) const;
 
+            //- The same chain made in c, in the storage c holds (no
+            //  allocation when it had as many segments: Chain::remake)
+            void makeChain(chainCore::Dimension dim, chainCore::Chain& c) const;
+
+            //- The joints, configuration and speeds of this parcel's state
+            //  given to c, a chain of its segments (both makeChain)
+            void setChainState(chainCore::Chain& c) const;
+
             //- Take segments, joints and state from the chain core
             void storeChain(const chainCore::Chain& c);
 

@@ -13,12 +13,15 @@ Description
     contacts are the chain core's own.
 
     Per carrier step the cloud calls prepare(chains) once (a model samples
-    the gas it needs at the segments then), and addForces before every
-    sub-step of the chain core, with the sub-step's duration h: the loads
-    follow the segments' velocities, and a coupled model adds h times its
-    reaction on the gas to the cloud's momentum transfer
-    (chainCloud::addMomentumTransfer). The cloud caps the sub-step at half
-    the shortest relaxationTime() of all models, so the explicit loads stay
+    the gas it needs at the segments then), then addForces at the start
+    of the step and before every later sub-step of the chain core (the
+    loads follow the segments' velocities), and transfer(h) for every
+    sub-step of duration h: a coupled model adds h times the reaction on
+    the gas of the forces its last addForces gave (kept by it) to the
+    cloud's momentum transfer (chainCloud::addMomentumTransfer). The
+    first sub-step takes the forces of the step's start as they are,
+    found at the same state. The cloud caps the sub-step at half the
+    shortest relaxationTime() of all models, so the explicit loads stay
     stable.
 
 SourceFiles
@@ -84,15 +87,19 @@ public:
     virtual void prepare(const std::vector<chainCore::Chain>& chains) {}
 
     //- Add this model's force and torque on every segment of chain
-    //  chaini (index in the chain core) for a sub-step of duration h
+    //  chaini (index in the chain core) at the chain's state
     virtual void addForces
     (
         const label chaini,
         const chainCore::Chain& c,
         std::vector<chainCore::Vec3>& F,
-        std::vector<chainCore::Vec3>& T,
-        const scalar h
+        std::vector<chainCore::Vec3>& T
     ) = 0;
+
+    //- A coupled model: h times the reaction on the gas of the forces
+    //  the last addForces gave chain chaini, into the cloud's momentum
+    //  transfer (a sub-step of duration h)
+    virtual void transfer(const label chaini, const scalar h) {}
 
     //- Shortest velocity relaxation time m|w|/|F| this model gave a
     //  segment since the last prepare [s]

@@ -81,8 +81,7 @@ void Foam::chainForceModels::pressureGradient::addForces
     const label chaini,
     const Chain& c,
     std::vector<Vec3>& F,
-    std::vector<Vec3>&,
-    const scalar
+    std::vector<Vec3>&
 )
 {
     for (int i = 0; i < c.nSegments(); ++i)

@@ -60,8 +60,7 @@ public:
         const label chaini,
         const chainCore::Chain& c,
         std::vector<chainCore::Vec3>& F,
-        std::vector<chainCore::Vec3>& T,
-        const scalar h
+        std::vector<chainCore::Vec3>& T
     );
 };
 

@@ -180,12 +180,11 @@ void Foam::chainForceModels::slenderBodyDrag::addForces
     const label chaini,
     const Chain& c,
     std::vector<Vec3>& F,
-    std::vector<Vec3>& T,
-    const scalar h
+    std::vector<Vec3>& T
 )
 {
     const scalar g = 0.5/std::sqrt(3.0);
-    const std::vector<sample>& s = samples_[chaini];
+    std::vector<sample>& s = samples_[chaini];
     for (int i = 0; i < c.nSegments(); ++i)
     {
         const SegmentProperties& sp = c.segment(i);
@@ -197,7 +196,7 @@ void Foam::chainForceModels::slenderBodyDrag::addForces
         Vec3 wMean = Vec3::Zero();      // the slip at the centre (linear in s)
         for (int k = 0; k < 2; ++k)
         {
-            const sample& sk = s[2*i + k];
+            sample& sk = s[2*i + k];
             const Vec3 r = (k ? g : -g)*sp.length*t;
             const Vec3 w = sk.U - c.pointVelocity(i, xc + r);
             const Vec3 f = ds*forcePerLength
@@ -209,17 +208,12 @@ void Foam::chainForceModels::slenderBodyDrag::addForces
             Ti += r.cross(f);
             wMax = max(wMax, w.norm());
             wMean += 0.5*w;
-            if (coupled_ && h > 0)
+            if (coupled_)
             {
-                // reaction on the gas over the sub-step, and its
+                // the reaction on the gas (transfer), and its
                 // linearisation |f|/|w| for the implicit part
-                const scalar K = w.norm() > VSMALL ? f.norm()/w.norm() : 0;
-                owner_.addMomentumTransfer
-                (
-                    sk.cell,
-                    -h*vector(f.x(), f.y(), f.z()),
-                    h*K
-                );
+                sk.f = f;
+                sk.K = w.norm() > VSMALL ? f.norm()/w.norm() : 0;
             }
         }
         if (inertialTorque_)
@@ -246,5 +240,22 @@ void Foam::chainForceModels::slenderBodyDrag::addForces
         }
     }
 }
+
+void Foam::chainForceModels::slenderBodyDrag::transfer
+(
+    const label chaini,
+    const scalar h
+)
+{
+    // the reaction on the gas over the sub-step, in the order addForces
+    // found the forces
+    if (!coupled_ || !(h > 0)) return;
+    for (const sample& sk : samples_[chaini])
+    {
+        const Vec3& f = sk.f;
+        owner_.addMomentumTransfer(sk.cell, -h*vector(f.x(), f.y(), f.z()), h*sk.K);
+    }
+}
+
 
 // ************************************************************************* //

@@ -99,12 +99,15 @@ public:
 
 private:
 
-    //- Gas seen at one Gauss point
+    //- Gas seen at one Gauss point, and (coupled) the force the last
+    //  addForces found there with its linearisation |f|/|w| (transfer)
     struct sample
     {
         label cell;
         chainCore::Vec3 U;
         scalar rho, mu, eps;
+        chainCore::Vec3 f;
+        scalar K;
     };
 
     bool coupled_;
@@ -149,9 +152,10 @@ public:
         const label chaini,
         const chainCore::Chain& c,
         std::vector<chainCore::Vec3>& F,
-        std::vector<chainCore::Vec3>& T,
-        const scalar h
+        std::vector<chainCore::Vec3>& T
     );
+
+    virtual void transfer(const label chaini, const scalar h);
 
     virtual scalar relaxationTime() const { return tauMin_; }
 };
