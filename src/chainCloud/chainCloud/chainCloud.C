@@ -765,7 +765,28 @@ Foam::label Foam::chainCloud::findCell(const Vec3& xv, const label chaini) const
 }
 
 
-Foam::label Foam::chainCloud::findCellNear(const Vec3& xv, const label hint) const
+Foam::label Foam::chainCloud::findCell
+(
+    const Vec3& xv,
+    const label chaini,
+    const label nearby
+) const
+{
+    if (nearby >= 0)
+    {
+        // that cell and its face neighbours
+        const point x = meshPoint(xv);
+        if (mesh_.pointInCell(x, nearby, polyMesh::FACE_PLANES)) return nearby;
+        for (const label nbr : mesh_.cellCells()[nearby])
+        {
+            if (mesh_.pointInCell(x, nbr, polyMesh::FACE_PLANES)) return nbr;
+        }
+    }
+    return findCell(xv, chaini);
+}
+
+
+Foam::point Foam::chainCloud::meshPoint(const Vec3& xv) const
 {
     point x(xv.x(), xv.y(), xv.z());
     if (twoD()) x.z() = zMid_;
@@ -775,6 +796,13 @@ Foam::label Foam::chainCloud::findCellNear(const Vec3& xv, const label hint) con
         const Vec3 w = system_.wrap(Vec3(x.x(), x.y(), x.z()));
         x = point(w.x(), w.y(), w.z());
     }
+    return x;
+}
+
+
+Foam::label Foam::chainCloud::findCellNear(const Vec3& xv, const label hint) const
+{
+    const point x = meshPoint(xv);
     if (hint >= 0)
     {
         if (mesh_.pointInCell(x, hint, polyMesh::FACE_PLANES)) return hint;
@@ -906,6 +934,9 @@ void Foam::chainCloud::depositVolume()
         const Chain& c = *made;
         const label hint = p.cell();
         const scalar dx = cellSize(hint);
+        // (each point tried first in the cell of the one before, half a
+        // cell or less away)
+        label last = -1;
         for (int i = 0; i < c.nSegments(); ++i)
         {
             const SegmentProperties& sp = c.segment(i);
@@ -915,7 +946,8 @@ void Foam::chainCloud::depositVolume()
             for (int j = 0; j < n; ++j)
             {
                 const Vec3 x = c.centre(i) + ((j + 0.5)/n - 0.5)*sp.length*c.axis(i);
-                a[findCell(x, k)] += share;
+                last = findCell(x, k, last);
+                a[last] += share;
             }
         }
         ++k;
@@ -2058,7 +2090,14 @@ void Foam::chainCloud::evolve()
         scalar left = dt;
         while (left > 1e-12*dt)
         {
+            // the chains set anew (buildSystem, the halo) take their mass
+            // matrices and accelerations here: the chain core's work,
+            // timed as its own (it was the coupling's until session 38:
+            // 5.7 ms of the Goldschmidt mesh's 33 ms a step)
+            const scalar tu0 = clock.elapsedTime();
+            system_.update();
             const scalar ts0 = clock.elapsedTime();
+            coreTime_ += ts0 - tu0;
             if (halo_.valid())
             {
                 // the ghosts as their owners are now (not as this processor

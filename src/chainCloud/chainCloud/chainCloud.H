@@ -367,8 +367,20 @@ public:
         //- Cell holding x, searched from the cell of chain chaini's mass
         //  centre (core order); that cell if x is outside the mesh
         label findCell(const chainCore::Vec3& x, const label chaini) const;
+        //- The same, x first tested in cell nearby (>= 0: the cell found
+        //  for a point close to x, the one before along a chain) and its
+        //  face neighbours, which hold most such points
+        label findCell
+        (
+            const chainCore::Vec3& x,
+            const label chaini,
+            const label nearby
+        ) const;
         //- The same from a given cell (the hint), e.g. a parcel's own cell
         label findCellNear(const chainCore::Vec3& x, const label hintCell) const;
+        //- x as a mesh point (2D: in the slab's mid-plane; periodic: back
+        //  into the domain)
+        point meshPoint(const chainCore::Vec3& x) const;
 
         //- Size of a cell: edge of the cube of its volume, in 2D of the
         //  square of its volume over the slab depth

@@ -62,12 +62,14 @@ void Foam::chainForceModels::pressureGradient::prepare
     {
         const Chain& c = chains[ci];
         gradAt_[ci].resize(c.nSegments());
+        label last = -1;    // the cell of the centre before (the next's hint)
         for (int i = 0; i < c.nSegments(); ++i)
         {
             vector gp = g0;
             if (coupled_)
             {
-                gp = gradp_()[owner_.findCell(c.centre(i), label(ci))];
+                last = owner_.findCell(c.centre(i), label(ci), last);
+                gp = gradp_()[last];
             }
             if (owner_.twoD()) gp.z() = 0;
             gradAt_[ci][i] = Vec3(gp.x(), gp.y(), gp.z());

@@ -147,6 +147,7 @@ void Foam::chainForceModels::slenderBodyDrag::prepare
         const Chain& c = chains[ci];
         std::vector<sample>& s = samples_[ci];
         s.resize(2*c.nSegments());
+        label last = -1;    // the cell of the sample before (the next's hint)
         for (int i = 0; i < c.nSegments(); ++i)
         {
             const scalar L = c.segment(i).length;
@@ -163,7 +164,8 @@ void Foam::chainForceModels::slenderBodyDrag::prepare
                     continue;
                 }
                 const Vec3 x = c.centre(i) + (k ? g : -g)*L*c.axis(i);
-                sk.cell = owner_.findCell(x, label(ci));
+                sk.cell = owner_.findCell(x, label(ci), last);
+                last = sk.cell;
                 const vector u = gas->U[sk.cell];
                 sk.U = Vec3(u.x(), u.y(), owner_.twoD() ? 0 : u.z());
                 sk.rho = gas->rho[sk.cell];
