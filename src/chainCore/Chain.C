@@ -44,9 +44,6 @@ Chain::Chain
     const std::vector<SegmentProperties>& segments,
     RootCondition root
 )
-:
-    dim_(dim),
-    root_(root)
 {
     remake(dim, segments.data(), int(segments.size()), root);
 }
@@ -210,8 +207,14 @@ void Chain::setRigidVelocity(const Vec3& v, const Vec3& omega)
 
 void Chain::setSpeeds(const VecX& u)
 {
-    if (u.size() != nDofs_) throw InputError("setSpeeds: wrong size");
-    u_ = u;
+    setSpeeds(u.data(), int(u.size()));
+}
+
+
+void Chain::setSpeeds(const double* u, const int n)
+{
+    if (n != nDofs_) throw InputError("setSpeeds: wrong size");
+    std::copy(u, u + n, u_.data());
 }
 
 

@@ -105,6 +105,8 @@ public:
 
         //- Generalized speeds
         void setSpeeds(const VecX& u);
+        //- The same from n numbers (n: nDofs())
+        void setSpeeds(const double* u, int n);
         const VecX& speeds() const { return u_; }
         VecX& speedsRef() { return u_; }
 

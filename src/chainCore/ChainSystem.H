@@ -181,11 +181,7 @@ public:
     //  contact memory, so warm starts and tangential springs carry on
     void setChain(int k, const Chain& c)
     {
-        // (another number of segments or speeds: the segments indexed anew)
-        if (chains_[k].nSegments() != c.nSegments() || chains_[k].nDofs() != c.nDofs()) indexDirty_ = true;
-        chains_[k] = c;
-        dirty_ = true;
-        scanValid_ = false;
+        setChainWith(k, [&c](Chain& x) { x = c; });
     }
 
     //- The same, chain k set in place by set(chain), which makes it
@@ -198,6 +194,7 @@ public:
         Chain& c = chains_[k];
         const int nSeg = c.nSegments(), nDofs = c.nDofs();
         set(c);
+        // (another number of segments or speeds: the segments indexed anew)
         if (c.nSegments() != nSeg || c.nDofs() != nDofs) indexDirty_ = true;
         dirty_ = true;
         scanValid_ = false;

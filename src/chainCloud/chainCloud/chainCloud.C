@@ -758,10 +758,28 @@ bool Foam::chainCloud::isWall(const label patchi) const
 
 Foam::label Foam::chainCloud::findCell(const Vec3& xv, const label chaini) const
 {
-    return findCellNear
-    (
-        xv, chaini >= 0 && chaini < chainCells_.size() ? chainCells_[chaini] : -1
-    );
+    return findCellNear(xv, chainCell(chaini));
+}
+
+
+Foam::label Foam::chainCloud::chainCell(const label chaini) const
+{
+    return chaini >= 0 && chaini < chainCells_.size() ? chainCells_[chaini] : -1;
+}
+
+
+Foam::label Foam::chainCloud::inCellOrNeighbours
+(
+    const point& x,
+    const label celli
+) const
+{
+    if (mesh_.pointInCell(x, celli, polyMesh::FACE_PLANES)) return celli;
+    for (const label nbr : mesh_.cellCells()[celli])
+    {
+        if (mesh_.pointInCell(x, nbr, polyMesh::FACE_PLANES)) return nbr;
+    }
+    return -1;
 }
 
 
@@ -772,17 +790,13 @@ Foam::label Foam::chainCloud::findCell
     const label nearby
 ) const
 {
+    const point x = meshPoint(xv);
     if (nearby >= 0)
     {
-        // that cell and its face neighbours
-        const point x = meshPoint(xv);
-        if (mesh_.pointInCell(x, nearby, polyMesh::FACE_PLANES)) return nearby;
-        for (const label nbr : mesh_.cellCells()[nearby])
-        {
-            if (mesh_.pointInCell(x, nbr, polyMesh::FACE_PLANES)) return nbr;
-        }
+        const label celli = inCellOrNeighbours(x, nearby);
+        if (celli >= 0) return celli;
     }
-    return findCell(xv, chaini);
+    return findCellAt(x, chainCell(chaini));
 }
 
 
@@ -802,16 +816,18 @@ Foam::point Foam::chainCloud::meshPoint(const Vec3& xv) const
 
 Foam::label Foam::chainCloud::findCellNear(const Vec3& xv, const label hint) const
 {
-    const point x = meshPoint(xv);
+    return findCellAt(meshPoint(xv), hint);
+}
+
+
+Foam::label Foam::chainCloud::findCellAt(const point& x, const label hint) const
+{
     if (hint >= 0)
     {
-        if (mesh_.pointInCell(x, hint, polyMesh::FACE_PLANES)) return hint;
         // the cell of the mass centre, its face neighbours, theirs
+        const label celli = inCellOrNeighbours(x, hint);
+        if (celli >= 0) return celli;
         const labelListList& cc = mesh_.cellCells();
-        for (const label nbr : cc[hint])
-        {
-            if (mesh_.pointInCell(x, nbr, polyMesh::FACE_PLANES)) return nbr;
-        }
         for (const label nbr : cc[hint])
         {
             for (const label nbr2 : cc[nbr])
@@ -1824,6 +1840,11 @@ void Foam::chainCloud::buildSystem
     storedAt_.clear();
     DynamicList<label> ids(parcels.size());
     for (const chainParcel* p : parcels) ids.append(p->chainId());
+    nOwned_ = parcels.size();
+    ownedIds_ = ids;
+    nCoreOwned_ = nOwned_;
+    coreOf_ = identity(nOwned_);
+    nGhosts_ = 0;
     // serially, the same chains as the core holds (no chain came or
     // left): each made anew from its parcel in the core's own storage,
     // the contact memory kept (a copy of every chain made apart, with a
@@ -1842,21 +1863,11 @@ void Foam::chainCloud::buildSystem
                 int(k), [&](Chain& c) { parcels[k]->makeChain(dim_, c); }
             );
         }
-        nOwned_ = parcels.size();
-        ownedIds_ = ids;
-        nCoreOwned_ = nOwned_;
-        coreOf_ = identity(nOwned_);
-        nGhosts_ = 0;
         return;
     }
     std::vector<Chain> chains;
     chains.reserve(parcels.size());
     for (const chainParcel* p : parcels) chains.push_back(p->makeChain(dim_));
-    nOwned_ = parcels.size();
-    ownedIds_ = ids;
-    nCoreOwned_ = nOwned_;
-    coreOf_ = identity(nOwned_);
-    nGhosts_ = 0;
     if (halo_.valid())
     {
         // reach (chainHalo): the largest extent of a chain from its mass
@@ -2102,7 +2113,7 @@ void Foam::chainCloud::evolve()
             {
                 // the ghosts as their owners are now (not as this processor
                 // moved them), before the step is chosen from their speeds
-                system_.update();
+                // (the chains updated above)
                 halo_->refresh(system_);
             }
             const scalar hStable = system_.stableTimeStep();

@@ -381,6 +381,13 @@ public:
         //- x as a mesh point (2D: in the slab's mid-plane; periodic: back
         //  into the domain)
         point meshPoint(const chainCore::Vec3& x) const;
+        //- Cell of chain chaini's mass centre (core order; -1: none)
+        label chainCell(const label chaini) const;
+        //- celli if it holds x, else the first of its face neighbours
+        //  that does, else -1
+        label inCellOrNeighbours(const point& x, const label celli) const;
+        //- findCellNear for a mesh point
+        label findCellAt(const point& x, const label hint) const;
 
         //- Size of a cell: edge of the cube of its volume, in 2D of the
         //  square of its volume over the slab depth

@@ -81,17 +81,22 @@ Foam::scalar Foam::chainParcel::maxDiameter() const
 
 chainCore::Chain Foam::chainParcel::makeChain(chainCore::Dimension dim) const
 {
-    const label n = nSegments();
-    std::vector<chainCore::SegmentProperties> segs(n);
-    for (label i = 0; i < n; ++i)
-    {
-        segs[i].length = length_[i];
-        segs[i].diameter = diameter_[i];
-        segs[i].density = density_[i];
-    }
+    std::vector<chainCore::SegmentProperties> segs(nSegments());
+    segmentProperties(segs.data());
     chainCore::Chain c(dim, segs, chainCore::RootCondition::free);
     setChainState(c);
     return c;
+}
+
+
+void Foam::chainParcel::segmentProperties(chainCore::SegmentProperties* s) const
+{
+    forAll(length_, i)
+    {
+        s[i].length = length_[i];
+        s[i].diameter = diameter_[i];
+        s[i].density = density_[i];
+    }
 }
 
 
@@ -107,12 +112,7 @@ void Foam::chainParcel::makeChain
     chainCore::SegmentProperties onStack[nStack];
     std::vector<chainCore::SegmentProperties> onHeap(n > nStack ? n : 0);
     chainCore::SegmentProperties* segs = (n > nStack) ? onHeap.data() : onStack;
-    for (label i = 0; i < n; ++i)
-    {
-        segs[i].length = length_[i];
-        segs[i].diameter = diameter_[i];
-        segs[i].density = density_[i];
-    }
+    segmentProperties(segs);
     c.remake(dim, segs, int(n), chainCore::RootCondition::free);
     setChainState(c);
 }
@@ -141,12 +141,7 @@ void Foam::chainParcel::setChainState(chainCore::Chain& c) const
         );
     }
     c.setConfiguration(chainCore::Vec3(start_.x(), start_.y(), start_.z()), q, int(n));
-    chainCore::VecX& u = c.speedsRef();
-    if (speeds_.size() != label(u.size()))
-    {
-        throw chainCore::InputError("setSpeeds: wrong size");
-    }
-    forAll(speeds_, k) u(k) = speeds_[k];
+    c.setSpeeds(speeds_.cdata(), int(speeds_.size()));
 }
 
 

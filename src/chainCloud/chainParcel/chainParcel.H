@@ -94,6 +94,16 @@ class chainParcel
         scalarField speeds_;
 
 
+    // Private Member Functions
+
+        //- The segments' length, diameter and density into s (nSegments)
+        void segmentProperties(chainCore::SegmentProperties* s) const;
+
+        //- The joints, configuration and speeds of this parcel's state
+        //  given to c, a chain of its segments (both makeChain)
+        void setChainState(chainCore::Chain& c) const;
+
+
 public:
 
     friend class Cloud<chainParcel>;
@@ -205,10 +215,6 @@ public:
             //- The same chain made in c, in the storage c holds (no
             //  allocation when it had as many segments: Chain::remake)
             void makeChain(chainCore::Dimension dim, chainCore::Chain& c) const;
-
-            //- The joints, configuration and speeds of this parcel's state
-            //  given to c, a chain of its segments (both makeChain)
-            void setChainState(chainCore::Chain& c) const;
 
             //- Take segments, joints and state from the chain core
             void storeChain(const chainCore::Chain& c);
