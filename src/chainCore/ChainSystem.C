@@ -1499,12 +1499,18 @@ inline double relaxRow(Row& r, const double mu, double* step = nullptr)
 {
     const int nA = (NA >= 0) ? NA : r.nA;
     const int nB = (NB >= 0) ? NB : r.nB;
+    // (the rows' offsets fixed at compile time with the lengths)
+    const double* JA = r.J;
+    const double* KA = JA + NR*nA;
+    const double* JB = KA + NR*nA;
+    const double* KB = JB + NR*nB;
+    const double* W = KB + NR*nB;
     double v[NR];
     for (int k = 0; k < NR; ++k) v[k] = -r.vW[k];
     for (int j = 0; j < nA; ++j)
-        for (int k = 0; k < NR; ++k) v[k] += r.JA[k + NR*j]*r.uA[j];
+        for (int k = 0; k < NR; ++k) v[k] += JA[k + NR*j]*r.uA[j];
     for (int j = 0; j < nB; ++j)
-        for (int k = 0; k < NR; ++k) v[k] -= r.JB[k + NR*j]*r.uB[j];
+        for (int k = 0; k < NR; ++k) v[k] -= JB[k + NR*j]*r.uB[j];
 
     double d[NR], l[NR];
     l[0] = std::max(r.lo, r.lambda[0] - (v[0] - r.target)*r.invWn);
@@ -1512,13 +1518,13 @@ inline double relaxRow(Row& r, const double mu, double* step = nullptr)
     const double cap = mu*l[0];
     if (NR == 2)
     {
-        const double vt = v[1] + r.W[1]*d[0];
+        const double vt = v[1] + W[1]*d[0];
         l[1] = (cap > 0) ? r.lambda[1] - vt*r.iT[0] : 0.0;
     }
     else
     {
-        const double vt1 = v[1] + r.W[1]*d[0];
-        const double vt2 = v[NR - 1] + r.W[NR - 1]*d[0];
+        const double vt1 = v[1] + W[1]*d[0];
+        const double vt2 = v[NR - 1] + W[NR - 1]*d[0];
         l[1] = 0;
         l[NR - 1] = 0;
         if (cap > 0)
@@ -1540,14 +1546,14 @@ inline double relaxRow(Row& r, const double mu, double* step = nullptr)
     for (int k = 0; k < NR; ++k)
     {
         if (d[k] == 0) continue;
-        for (int j = 0; j < nA; ++j) r.uA[j] += r.KA[j + nA*k]*d[k];
-        for (int j = 0; j < nB; ++j) r.uB[j] -= r.KB[j + nB*k]*d[k];
+        for (int j = 0; j < nA; ++j) r.uA[j] += KA[j + nA*k]*d[k];
+        for (int j = 0; j < nB; ++j) r.uB[j] -= KB[j + nB*k]*d[k];
     }
     double maxdv = 0;
     for (int a = 0; a < NR; ++a)
     {
         double dv = 0;
-        for (int b = 0; b < NR; ++b) dv += r.W[a + NR*b]*d[b];
+        for (int b = 0; b < NR; ++b) dv += W[a + NR*b]*d[b];
         maxdv = std::max(maxdv, std::abs(dv));
     }
     return maxdv;
@@ -1604,7 +1610,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         r.lo = c.lo; r.target = c.target;
         if (warmed && memoryFound_[k])
         {
-            addImpulse(NR, r.lambda, r.KA, r.uA, r.nA, r.KB, r.uB, r.nB);
+            addImpulse(NR, r.lambda, r.KA(), r.uA, r.nA, r.KB(), r.uB, r.nB);
         }
     };
     int dofs = keptDofs_;
@@ -1666,15 +1672,16 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         // 1/W_nn and the inverse of the tangential block
         auto invert = [](Row& r)
         {
-            r.invWn = 1/r.W[0];
-            if (NR == 2)
+            const double* W = r.W();
+            r.invWn = 1/W[0];
+            if constexpr (NR == 2)
             {
-                r.iT[0] = 1/r.W[1 + NR];
+                r.iT[0] = 1/W[1 + NR];
             }
             else
             {
-                const double a = r.W[1 + NR], b = r.W[1 + NR*(NR - 1)];
-                const double e = r.W[NR - 1 + NR], f = r.W[NR - 1 + NR*(NR - 1)];
+                const double a = W[1 + NR], b = W[1 + NR*(NR - 1)];
+                const double e = W[NR - 1 + NR], f = W[NR - 1 + NR*(NR - 1)];
                 const double idet = 1/(a*f - b*e);
                 r.iT[0] = f*idet; r.iT[1] = -b*idet; r.iT[2] = -e*idet; r.iT[3] = a*idet;
             }
@@ -1688,13 +1695,10 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
             q.segA = chainFirst_[size_t(c.ca)] + c.sa;
             q.segB = (c.cb >= 0) ? chainFirst_[size_t(c.cb)] + c.sb : -1;
             Row& r = rows[k];
-            r.JA = arena + c.off; r.KA = arena + offKA(c, NR);
-            r.JB = arena + offJB(c, NR); r.KB = arena + offKB(c, NR);
+            r.J = arena + c.off;
             r.uA = flat_.data() + speedOffset_[size_t(c.ca)];
             r.uB = (c.nB > 0) ? flat_.data() + speedOffset_[size_t(c.cb)] : nullptr;
             r.nA = c.nA; r.nB = c.nB;
-            const double* W = arena + offW(c, NR);
-            for (int a = 0; a < NR*NR; ++a) r.W[a] = W[a];
             if (!exchange_) invert(r);
             takeImpulses(k, r);
         }
@@ -1718,13 +1722,13 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
                 splitN_[size_t(k)] = std::max(1, n);
             }
             auto splitOf = [&](const int l) { return l < 0 ? 1 : splitN_[size_t(touched_[size_t(l)])]; };
-            // room for the split chains' scaled K = n M^-1 J^T
+            // room for the rows of a split chain's contacts, copied with
+            // the scaled K = n M^-1 J^T and their W
             size_t need = 0;
             for (size_t k = 0; k < nc; ++k)
             {
                 const SolvePair& q = solvePairs_[k];
-                if (splitOf(q.la) > 1) need += size_t(NR*rows[k].nA);
-                if (splitOf(q.lb) > 1) need += size_t(NR*rows[k].nB);
+                if (splitOf(q.la) > 1 || splitOf(q.lb) > 1) need += size_t(rows[k].size());
             }
             kSplit_.resize(need);
             size_t kUsed = 0;
@@ -1735,24 +1739,26 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
                 const int sB = splitOf(solvePairs_[k].lb);
                 if (sA > 1 || sB > 1)
                 {
+                    double* copy = kSplit_.data() + kUsed;
+                    kUsed += size_t(r.size());
+                    std::copy(r.J, r.J + r.size(), copy);
+                    r.J = copy;
                     // W = n_A J_A K_A + n_B J_B K_B with the scaled K
                     double W[NR*NR] = {};
-                    auto part = [&](const double* J, const double*& K, const int n, const int s)
+                    auto part = [&](const double* J, double* K, const int n, const int s)
                     {
                         if (s > 1)
                         {
-                            double* Ks = kSplit_.data() + kUsed;
-                            kUsed += size_t(NR*n);
-                            for (int j = 0; j < NR*n; ++j) Ks[j] = s*K[j];
-                            K = Ks;
+                            for (int j = 0; j < NR*n; ++j) K[j] *= s;
                         }
                         for (int a = 0; a < NR; ++a)
                             for (int b = 0; b < NR; ++b)
                                 for (int j = 0; j < n; ++j) W[a + NR*b] += J[a + NR*j]*K[j + n*b];
                     };
-                    part(r.JA, r.KA, r.nA, sA);
-                    if (r.nB > 0) part(r.JB, r.KB, r.nB, sB);
-                    for (int a = 0; a < NR*NR; ++a) r.W[a] = W[a];
+                    part(copy, copy + NR*r.nA, r.nA, sA);
+                    if (r.nB > 0) part(copy + 2*NR*r.nA, copy + 2*NR*r.nA + NR*r.nB, r.nB, sB);
+                    double* Wr = copy + 2*NR*(r.nA + r.nB);
+                    for (int a = 0; a < NR*NR; ++a) Wr[a] = W[a];
                 }
                 invert(r);
             }
@@ -1871,7 +1877,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
                 r.lambda[a] = l[a];
                 p[a] = beta*p[a] + d[a];
             }
-            addImpulse(NR, c, r.KA, r.uA, r.nA, r.KB, r.uB, r.nB);
+            addImpulse(NR, c, r.KA(), r.uA, r.nA, r.KB(), r.uB, r.nB);
         }
     };
     // an island's solve in the statistics: stopped with its last sweep's

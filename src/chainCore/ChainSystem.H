@@ -603,17 +603,27 @@ private:
     //  (and the arena is theirs still: buildRows drops the kept rows)
     bool sameAsKept(const std::vector<Contact>& cs) const;
     //- A contact's hot data in the impulse solver (NR rows: 2 in 2D, 3 in 3D)
+    //  (96 bytes in 2D, 136 in 3D: the sweeps stream a row and its
+    //  contact's rows in the arena, nothing else)
     template<int NR>
     struct SolverRow
     {
-        const double* JA; const double* KA; const double* JB; const double* KB;
+        // the contact's rows from here on, as in the arena: J_A (NR x nA),
+        // K_A (nA x NR), J_B, K_B (nB) and W (NR x NR), column major (the
+        // arena's, or with an exchange a copy with the split K and W)
+        const double* J;
         double* uA; double* uB;
         int nA, nB;
-        double W[NR*NR];
         double lambda[NR];
         double lo, target, vW[NR];
         // 1/W_nn, and the inverse of the tangential block (2D: 1/W_tt)
-        double invWn, iT[4];
+        double invWn, iT[NR == 2 ? 1 : 4];
+        const double* KA() const { return J + NR*nA; }
+        const double* JB() const { return J + 2*NR*nA; }
+        const double* KB() const { return J + 2*NR*nA + NR*nB; }
+        const double* W() const { return J + 2*NR*(nA + nB); }
+        //- The rows' length from J on
+        int size() const { return 2*NR*(nA + nB) + NR*NR; }
     };
     //- nncg: each row's change in the last sweep and its search direction
     //  (NR each, by row)
