@@ -931,8 +931,9 @@ void ChainSystem::narrowPhase
     for (size_t k = 0; k < n; ++k)
     {
         const Contact& c = out[k];
-        along[k] = ordered(c.pA.dot(across));
-        bandOf[k] = ordered(std::floor(c.pA.dot(up)/band));
+        const Vec3& pA = points_[c.geo].pA;
+        along[k] = ordered(pA.dot(across));
+        bandOf[k] = ordered(std::floor(pA.dot(up)/band));
         keyOf[k] = c.key;
     }
     // The last call's order, taken to these contacts' band, place and key
@@ -1182,12 +1183,15 @@ void ChainSystem::narrowPhaseUnsorted
 ) const
 {
     out.clear();
+    points_.clear();
     forEachContact
     (
         maxGap,
         [&](const PointContact& pc)
         {
             Contact& c = out.emplace_back();
+            c.geo = uint32_t(points_.size());
+            points_.push_back({pc.pA, pc.pB, pc.n});
             const auto& oa = owner_[pc.a];
             c.ca = oa.first; c.sa = oa.second;
             if (pc.wall)
@@ -1200,9 +1204,6 @@ void ChainSystem::narrowPhaseUnsorted
                 c.cb = ob.first; c.sb = ob.second;
             }
             c.key = pc.key;
-            c.n = pc.n;
-            c.pA = pc.pA;
-            c.pB = pc.pB;
             c.gap = pc.gap;
         },
         false, grow, wallHalf
@@ -1295,30 +1296,31 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
         c.nA = chains_[c.ca].nDofs();
         c.nB = (c.cb >= 0 && c.cb != c.ca) ? chains_[c.cb].nDofs() : 0;
         c.off = total;
-        total += size_t(2*nr*(c.nA + c.nB) + nr*nr);
+        total += size_t(2*nr*(c.nA + c.nB) + nr*nr + nr);
     }
     arena_.resize(total);
 
     Mat3X G, GB;
     for (Contact& c : cs)
     {
+        ContactPoints& P = points_[c.geo];
         // local frame n, t1, t2
         Vec3 t1, t2;
         if (two)
         {
-            c.n.z() = 0;
-            c.n.normalize();
-            t1 = Vec3(-c.n.y(), c.n.x(), 0);
+            P.n.z() = 0;
+            P.n.normalize();
+            t1 = Vec3(-P.n.y(), P.n.x(), 0);
             t2 = Vec3::UnitZ();
         }
         else
         {
-            const Vec3 ref = std::abs(c.n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
-            t1 = c.n.cross(ref).normalized();
-            t2 = c.n.cross(t1);
+            const Vec3 ref = std::abs(P.n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+            t1 = P.n.cross(ref).normalized();
+            t2 = P.n.cross(t1);
         }
         Eigen::Matrix<double, 3, 3> Rt;
-        Rt.row(0) = c.n.transpose();
+        Rt.row(0) = P.n.transpose();
         Rt.row(1) = t1.transpose();
         Rt.row(2) = t2.transpose();
 
@@ -1347,39 +1349,40 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
         // numbers as through the point Jacobian G); a chain's contact
         // with itself through G_a - G_b
         const Chain& A = chains_[c.ca];
-        if (c.cb != c.ca && two && A.planeContactRows(c.sa, c.pA, c.n, arena_.data() + c.off))
+        if (c.cb != c.ca && two && A.planeContactRows(c.sa, P.pA, P.n, arena_.data() + c.off))
         {
             fill(A, nullptr, c.off, offKA(c, nr), c.nA);
         }
         else
         {
-            A.pointJacobian(c.sa, c.pA, G);
+            A.pointJacobian(c.sa, P.pA, G);
             if (c.cb == c.ca)
             {
-                A.pointJacobian(c.sb, c.pB, GB);
+                A.pointJacobian(c.sb, P.pB, GB);
                 G -= GB;
             }
             fill(A, &G, c.off, offKA(c, nr), c.nA);
         }
 
-        c.vWall.setZero();
+        double* vWall = arena_.data() + offVWall(c, nr);
+        for (int a = 0; a < nr; ++a) vWall[a] = 0;
         if (c.nB > 0)
         {
             const Chain& B = chains_[c.cb];
-            if (two && B.planeContactRows(c.sb, c.pB, c.n, arena_.data() + offJB(c, nr)))
+            if (two && B.planeContactRows(c.sb, P.pB, P.n, arena_.data() + offJB(c, nr)))
             {
                 fill(B, nullptr, offJB(c, nr), offKB(c, nr), c.nB);
             }
             else
             {
-                B.pointJacobian(c.sb, c.pB, GB);
+                B.pointJacobian(c.sb, P.pB, GB);
                 fill(B, &GB, offJB(c, nr), offKB(c, nr), c.nB);
             }
         }
         else if (c.cb < 0)
         {
-            c.vWall = Rt*walls_[c.sb].velocityAt(c.pB);
-            if (two) c.vWall.z() = 0;
+            const Vec3 v = Rt*walls_[c.sb].velocityAt(P.pB);
+            for (int a = 0; a < nr; ++a) vWall[a] = v(a);
         }
         double* Wc = arena_.data() + offW(c, nr);
         for (int b = 0; b < nr; ++b)
@@ -1437,7 +1440,7 @@ double ChainSystem::normalVelocity(const Contact& c) const
         const double* u = chains_[c.cb].speeds().data();
         for (int j = 0; j < c.nB; ++j) v -= J[nr*j]*u[j];
     }
-    return v - c.vWall(0);
+    return v - arena_.data()[offVWall(c, nr)];
 }
 
 
@@ -1588,6 +1591,9 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         throw std::logic_error("ChainSystem::solve: no rows kept for these contacts");
     }
     keptRows_ = false;
+    // (a solve without friction is the split impulse's, of pseudo-speeds
+    // that move the chains apart: the walls held still)
+    const bool wallsStill = !friction;
     using Row = SolverRow<NR>;
     std::vector<Row>& rows = solverRows<NR>();
     std::vector<int>& parent = islandOf_;
@@ -1602,10 +1608,11 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
     auto takeImpulses = [&](const size_t k, Row& r)
     {
         const Contact& c = cs[k];
+        const double* vWall = arena_.data() + offVWall(c, NR);
         for (int a = 0; a < NR; ++a)
         {
             r.lambda[a] = c.lambda(a);
-            r.vW[a] = c.vWall(a);
+            r.vW[a] = wallsStill ? 0.0 : vWall[a];
         }
         r.lo = c.lo; r.target = c.target;
         if (warmed && memoryFound_[k])
@@ -2606,8 +2613,9 @@ bool ChainSystem::wallKept(const Contact& c, const double maxGap) const
     const double r = chains_[size_t(c.ca)].segment(c.sa).radius();
     if (!(c.gap < -r)) return true;
     const Wall& W = walls_[size_t(c.sb)];
+    const ContactPoints& P = points_[c.geo];
     GeometricContact g;
-    g.pA = c.pA + r*W.normal();
+    g.pA = P.pA + r*W.normal();
     if (!periodic_.empty())
     {
         // the image's shift code in the key: the one that gives back
@@ -2625,7 +2633,7 @@ bool ChainSystem::wallKept(const Contact& c, const double maxGap) const
             }
         }
     }
-    g.pB = c.pB;
+    g.pB = P.pB;
     g.gap = c.gap;
     return W.foundWithin(g, r, maxGap, p_.dim);
 }
@@ -2902,7 +2910,6 @@ double ChainSystem::substep(double hMax)
                 Contact& q = pen.back();
                 q.target = std::min(-(c.gap + slop)/h, p_.contact.recoverySpeed);
                 q.lambda.setZero();
-                q.vWall.setZero();
             }
         }
         if (anywhere(!pen.empty()))

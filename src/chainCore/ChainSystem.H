@@ -495,32 +495,41 @@ private:
     struct Periodic { Vec3 shift, n; double lo, hi; };
 
     //- A contact of the impulse solver and its rows
-    //  (192 bytes, the fields every pass reads in its first 48: a dense
+    //  (104 bytes, the fields every pass reads in its first 48: a dense
     //  bed's passes over a million contacts stream them from memory; the
     //  friction directions, the solver's W and the rows' offsets, which
-    //  made it 352 bytes, are derived or kept in the arena; the feature
-    //  and the soft models' weight are in its key and in PointContact)
+    //  made it 352 bytes, are derived or kept in the arena, as is the
+    //  wall's velocity; its points and normal, which only the sort by
+    //  height and the rows read, are in points_, and made it 192 bytes;
+    //  the feature and the soft models' weight are in its key and in
+    //  PointContact)
     struct Contact
     {
         int ca = 0, sa = 0, cb = -1, sb = 0;   // chain/segment; cb = -1: wall sb
         int nA = 0, nB = 0;     // speed lengths of the rows' chains (nB 0: a wall or ca itself)
         // the rows in the arena from here, column major: J_A (nr x nA), K_A
-        // = M_A^-1 J_A^T (nA x nr), J_B and K_B (nB), W = J M^-1 J^T (nr x nr)
+        // = M_A^-1 J_A^T (nA x nr), J_B and K_B (nB), W = J M^-1 J^T (nr x
+        // nr), then the wall's velocity in the local frame (n, t1, t2; nr)
         size_t off = 0;
         uint64_t key = 0;
         double gap = 0;
-        Vec3 pA = Vec3::Zero(), pB = Vec3::Zero(), n = Vec3::UnitY();
-        Vec3 vWall = Vec3::Zero();      // wall velocity, local frame (n, t1, t2)
         Vec3 lambda = Vec3::Zero();     // accumulated impulse, local frame
         double target = 0;      // normal velocity target
         double lo = 0;          // lower bound of the normal impulse
         double vn0 = 0;         // normal velocity before impulses
+        uint32_t geo = 0;       // its points and normal: points_[geo]
     };
+    //- A contact's points on its segments (or wall) and its normal, from
+    //  b to a, as the last narrow phase found them (points_ holds those of
+    //  its contacts, in its order before the sort by height: Contact::geo)
+    struct ContactPoints { Vec3 pA, pB, n; };
+    mutable std::vector<ContactPoints> points_;
     //- Where a contact's rows start in the arena (nr rows: 2 in 2D, 3 in 3D)
     static size_t offKA(const Contact& c, int nr) { return c.off + size_t(nr*c.nA); }
     static size_t offJB(const Contact& c, int nr) { return c.off + size_t(2*nr*c.nA); }
     static size_t offKB(const Contact& c, int nr) { return c.off + size_t(2*nr*c.nA + nr*c.nB); }
     static size_t offW(const Contact& c, int nr) { return c.off + size_t(2*nr*(c.nA + c.nB)); }
+    static size_t offVWall(const Contact& c, int nr) { return offW(c, nr) + size_t(nr*nr); }
     int nRows() const { return (p_.dim == Dimension::two) ? 2 : 3; }
 
     //- One sub-step of at most hMax, shortened at an impact; returns h taken
