@@ -364,6 +364,7 @@ int ChainSystem::addWall(const Wall& w)
 
 void ChainSystem::indexSegments()
 {
+    keptStructure_ = false;     // (the solver's chains and speed offsets)
     owner_.clear();
     segReach_.clear();
     segRadius_.clear();
@@ -876,11 +877,18 @@ void ChainSystem::narrowPhase
     // side to the other, its contacts' chains next to each other (in a
     // layer ordered by exact heights, which differ by round-off, the
     // sweep jumped across the whole bed from one contact to the next).
-    // Bands and the axis are fixed in space, the same on every processor
+    // Bands and the axis are fixed in space, the same on every processor.
+    // Places along the axis in steps of a thousandth of the thinnest
+    // diameter, a step's contacts in the order of their keys: contacts at
+    // one point (a joint's two segments on the segment below it) are then
+    // taken in the same order every step, not in the order round-off gives
+    // their places, which swapped an eighth of a bed's contacts from one
+    // step to the next
     const Vec3 up = p_.gravity.norm() > 0 ? Vec3(-p_.gravity.normalized()) : Vec3::UnitY();
     const Vec3 across =
         (std::abs(up.x()) < 0.9 ? Vec3(Vec3::UnitX() - up.x()*up) : Vec3(Vec3::UnitZ() - up.z()*up)).normalized();
     const double band = 0.5*minDiameter_;
+    const double place = 1e-3*minDiameter_;
     // by radix sorts of the positions' bits, taken to an unsigned order
     // (O(n): a comparison sort was a tenth of a dense impulse step at
     // 1,000 chains, and grew with log n)
@@ -932,7 +940,7 @@ void ChainSystem::narrowPhase
     {
         const Contact& c = out[k];
         const Vec3& pA = points_[c.geo].pA;
-        along[k] = ordered(pA.dot(across));
+        along[k] = ordered(std::floor(pA.dot(across)/place));
         bandOf[k] = ordered(std::floor(pA.dot(up)/band));
         keyOf[k] = c.key;
     }
@@ -1620,8 +1628,44 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
             addImpulse(NR, r.lambda, r.KA(), r.uA, r.nA, r.KB(), r.uB, r.nB);
         }
     };
+    // 1/W_nn and the inverse of the tangential block
+    auto invert = [](Row& r)
+    {
+        const double* W = r.W();
+        r.invWn = 1/W[0];
+        if constexpr (NR == 2)
+        {
+            r.iT[0] = 1/W[1 + NR];
+        }
+        else
+        {
+            const double a = W[1 + NR], b = W[1 + NR*(NR - 1)];
+            const double e = W[NR - 1 + NR], f = W[NR - 1 + NR*(NR - 1)];
+            const double idet = 1/(a*f - b*e);
+            r.iT[0] = f*idet; r.iT[1] = -b*idet; r.iT[2] = -e*idet; r.iT[3] = a*idet;
+        }
+    };
+    // Rows::kept, or the very contacts whose chains, islands and order the
+    // solver holds from the last solve that kept them (the end of the last
+    // sub-step's, for a bed at rest), their rows built anew since (the
+    // same keys: the same segments, chains and speed lengths, so the same
+    // chains taken in the same order, the same islands): only the rows'
+    // places and inverses are taken again, not the chains, islands and
+    // order (a fifth of the solver's setup at 100,000 chains)
+    bool sameStructure = false;
+    if (!kept && keptStructure_ && !exchange_ && keptKeys_.size() == nc && rows.size() == nc)
+    {
+        sameStructure = true;
+        for (size_t k = 0; k < nc && sameStructure; ++k)
+        {
+            const Contact& c = cs[k];
+            sameStructure = c.key == keptKeys_[k] && c.nA == rows[k].nA && c.nB == rows[k].nB;
+        }
+    }
+    const bool structureKept = kept || sameStructure;
+    keptStructure_ = false;
     int dofs = keptDofs_;
-    if (kept)
+    if (structureKept)
     {
         // the chains' speeds at the kept offsets (the same chains, taken
         // in the same order), then the rows' impulses in the order a
@@ -1634,7 +1678,16 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
             std::copy(u.data(), u.data() + u.size(), flat_.data() + nFlat);
             nFlat += size_t(u.size());
         }
-        for (size_t k = 0; k < nc; ++k) takeImpulses(k, rows[k]);
+        for (size_t k = 0; k < nc; ++k)
+        {
+            Row& r = rows[k];
+            if (!kept)
+            {
+                r.J = arena_.data() + cs[k].off;
+                invert(r);
+            }
+            takeImpulses(k, r);
+        }
     }
     else
     {
@@ -1676,23 +1729,6 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         rows.resize(nc);
         solvePairs_.resize(nc);
         const double* arena = arena_.data();
-        // 1/W_nn and the inverse of the tangential block
-        auto invert = [](Row& r)
-        {
-            const double* W = r.W();
-            r.invWn = 1/W[0];
-            if constexpr (NR == 2)
-            {
-                r.iT[0] = 1/W[1 + NR];
-            }
-            else
-            {
-                const double a = W[1 + NR], b = W[1 + NR*(NR - 1)];
-                const double e = W[NR - 1 + NR], f = W[NR - 1 + NR*(NR - 1)];
-                const double idet = 1/(a*f - b*e);
-                r.iT[0] = f*idet; r.iT[1] = -b*idet; r.iT[2] = -e*idet; r.iT[3] = a*idet;
-            }
-        };
         for (size_t k = 0; k < nc; ++k)
         {
             const Contact& c = cs[k];
@@ -2155,19 +2191,22 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
     }
     // the impulses back into the contacts, and the kept rows' keys, in one
     // pass (each a pass over a million contacts out of cache)
+    // (the structure taken again: the keys are the kept ones already)
     const bool keep = (rowsMode == Rows::keep && !exchange_);
-    if (keep) keptKeys_.resize(nc);
+    const bool newKeys = keep && !structureKept;
+    if (newKeys) keptKeys_.resize(nc);
     for (size_t k = 0; k < nc; ++k)
     {
         Contact& c = cs[k];
         for (int a = 0; a < NR; ++a) c.lambda(a) = rows[k].lambda[a];
-        if (keep) keptKeys_[k] = c.key;
+        if (newKeys) keptKeys_[k] = c.key;
     }
     if (keep)
     {
         keptRows_ = true;
         keptDofs_ = dofs;
     }
+    keptStructure_ = keep || structureKept;
     return itMax;
 }
 

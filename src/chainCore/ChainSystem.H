@@ -646,6 +646,10 @@ private:
     bool keptRows_ = false;
     std::vector<uint64_t> keptKeys_;
     int keptDofs_ = -1;
+    //- The solver's chains, islands and order are those of the contacts
+    //  keptKeys_ (their rows kept or not): a solve of the same contacts
+    //  with rows built anew takes them again (solveT)
+    bool keptStructure_ = false;
     //- The impulses of the contacts cs in the memory into their lambda
     //  (the normal one at least lo), which contacts in memoryFound_; the
     //  next solve(cs, friction, true) applies them
