@@ -1298,19 +1298,34 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
     const bool two = (p_.dim == Dimension::two);
     const int nr = two ? 2 : 3;
 
+    // each contact's rows in the arena after the last one's, its chains'
+    // speed lengths taken as its rows are built (in the same pass: a pass
+    // of its own over a million contacts, each chain's length read out of
+    // cache, was a tenth of the rows' time); the arena grows by a quarter
+    // at least, and is never shrunk, so that it is not zeroed again every
+    // step
     size_t total = 0;
-    for (Contact& c : cs)
-    {
-        c.nA = chains_[c.ca].nDofs();
-        c.nB = (c.cb >= 0 && c.cb != c.ca) ? chains_[c.cb].nDofs() : 0;
-        c.off = total;
-        total += size_t(2*nr*(c.nA + c.nB) + nr*nr + nr);
-    }
-    arena_.resize(total);
-
+    wallBehindFace_ = false;
     Mat3X G, GB;
     for (Contact& c : cs)
     {
+        const Chain& A = chains_[c.ca];
+        c.nA = A.nDofs();
+        c.nB = (c.cb >= 0 && c.cb != c.ca) ? chains_[c.cb].nDofs() : 0;
+        c.off = total;
+        total += size_t(2*nr*(c.nA + c.nB) + nr*nr + nr);
+        if (total > arena_.size()) arena_.resize(std::max(total, arena_.size() + arena_.size()/4));
+        // (the solver's rows hold 32-bit places and 16-bit lengths)
+        if (total > size_t(std::numeric_limits<uint32_t>::max()) || c.nA > 32767 || c.nB > 32767)
+        {
+            throw std::length_error
+            (
+                "ChainSystem: the contacts' rows exceed 2^32 numbers, or a chain 32767 speeds"
+            );
+        }
+        // (a wall contact behind its face: the list taken again is checked
+        // for those a search would not find, wallKept)
+        if (c.cb < 0 && c.gap < -A.segment(c.sa).radius()) wallBehindFace_ = true;
         ContactPoints& P = points_[c.geo];
         // local frame n, t1, t2
         Vec3 t1, t2;
@@ -1356,7 +1371,6 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
         // a plane chain's rows straight from its levers (the same
         // numbers as through the point Jacobian G); a chain's contact
         // with itself through G_a - G_b
-        const Chain& A = chains_[c.ca];
         if (c.cb != c.ca && two && A.planeContactRows(c.sa, P.pA, P.n, arena_.data() + c.off))
         {
             fill(A, nullptr, c.off, offKA(c, nr), c.nA);
@@ -1401,6 +1415,7 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
         // (while the rows and the chains are in cache)
         c.vn0 = normalVelocity(c);
     }
+    arenaUsed_ = total;
 }
 
 
@@ -1505,23 +1520,33 @@ inline void projectOnFrictionCone(double* l, const double cap)
 // on [lo, inf), the tangential one on the friction cone, the change applied
 // to the speeds; returns the largest velocity change. NA, NB: the chains'
 // speed lengths when fixed at compile time (-1: the row's)
+// (arena: the rows' arena, u: the gathered speeds; wallsStill: the wall's
+// velocity taken as 0)
 template<int NR, int NA, int NB, class Row>
-inline double relaxRow(Row& r, const double mu, double* step = nullptr)
+inline double relaxRow
+(
+    Row& r, const double* arena, double* u, const bool wallsStill, const double mu,
+    double* step = nullptr
+)
 {
     const int nA = (NA >= 0) ? NA : r.nA;
     const int nB = (NB >= 0) ? NB : r.nB;
     // (the rows' offsets fixed at compile time with the lengths)
-    const double* JA = r.J;
+    const double* JA = arena + r.off;
     const double* KA = JA + NR*nA;
     const double* JB = KA + NR*nA;
     const double* KB = JB + NR*nB;
     const double* W = KB + NR*nB;
+    static constexpr double still[NR] = {};
+    const double* vW = wallsStill ? still : W + NR*NR;
+    double* uA = u + r.uA;
+    double* uB = u + r.uB;
     double v[NR];
-    for (int k = 0; k < NR; ++k) v[k] = -r.vW[k];
+    for (int k = 0; k < NR; ++k) v[k] = -vW[k];
     for (int j = 0; j < nA; ++j)
-        for (int k = 0; k < NR; ++k) v[k] += JA[k + NR*j]*r.uA[j];
+        for (int k = 0; k < NR; ++k) v[k] += JA[k + NR*j]*uA[j];
     for (int j = 0; j < nB; ++j)
-        for (int k = 0; k < NR; ++k) v[k] -= JB[k + NR*j]*r.uB[j];
+        for (int k = 0; k < NR; ++k) v[k] -= JB[k + NR*j]*uB[j];
 
     double d[NR], l[NR];
     l[0] = std::max(r.lo, r.lambda[0] - (v[0] - r.target)*r.invWn);
@@ -1557,8 +1582,8 @@ inline double relaxRow(Row& r, const double mu, double* step = nullptr)
     for (int k = 0; k < NR; ++k)
     {
         if (d[k] == 0) continue;
-        for (int j = 0; j < nA; ++j) r.uA[j] += KA[j + nA*k]*d[k];
-        for (int j = 0; j < nB; ++j) r.uB[j] -= KB[j + nB*k]*d[k];
+        for (int j = 0; j < nA; ++j) uA[j] += KA[j + nA*k]*d[k];
+        for (int j = 0; j < nB; ++j) uB[j] -= KB[j + nB*k]*d[k];
     }
     double maxdv = 0;
     for (int a = 0; a < NR; ++a)
@@ -1613,25 +1638,25 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
     // a row's impulse, wall speed, bound and target from its contact, and
     // its warm start, as applyImpulse would but on the gathered speeds
     // (both ways of taking the rows)
+    // a row's chains' K and speeds (the arena and the gathered speeds as
+    // they are now)
+    auto impulse = [&](const Row& r, const double* d)
+    {
+        const double* J = arena_.data() + r.off;
+        double* u = flat_.data();
+        addImpulse(NR, d, J + r.kA(), u + r.uA, r.nA, J + r.kB(), u + r.uB, r.nB);
+    };
     auto takeImpulses = [&](const size_t k, Row& r)
     {
         const Contact& c = cs[k];
-        const double* vWall = arena_.data() + offVWall(c, NR);
-        for (int a = 0; a < NR; ++a)
-        {
-            r.lambda[a] = c.lambda(a);
-            r.vW[a] = wallsStill ? 0.0 : vWall[a];
-        }
+        for (int a = 0; a < NR; ++a) r.lambda[a] = c.lambda(a);
         r.lo = c.lo; r.target = c.target;
-        if (warmed && memoryFound_[k])
-        {
-            addImpulse(NR, r.lambda, r.KA(), r.uA, r.nA, r.KB(), r.uB, r.nB);
-        }
+        if (warmed && memoryFound_[k]) impulse(r, r.lambda);
     };
     // 1/W_nn and the inverse of the tangential block
-    auto invert = [](Row& r)
+    auto invert = [&](Row& r)
     {
-        const double* W = r.W();
+        const double* W = arena_.data() + r.off + r.w();
         r.invWn = 1/W[0];
         if constexpr (NR == 2)
         {
@@ -1683,7 +1708,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
             Row& r = rows[k];
             if (!kept)
             {
-                r.J = arena_.data() + cs[k].off;
+                r.off = uint32_t(cs[k].off);
                 invert(r);
             }
             takeImpulses(k, r);
@@ -1703,6 +1728,10 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         touched_.clear();
         touchedIndex_.resize(chains_.size());
         if (flat_.size() < dofsTotal_) flat_.resize(dofsTotal_);
+        if (flat_.size() > size_t(std::numeric_limits<uint32_t>::max()))
+        {
+            throw std::length_error("ChainSystem::solve: the chains' speeds exceed 2^32 numbers");
+        }
         size_t nFlat = 0;
         auto take = [&](const int ch)
         {
@@ -1728,7 +1757,6 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         // fault in again every time)
         rows.resize(nc);
         solvePairs_.resize(nc);
-        const double* arena = arena_.data();
         for (size_t k = 0; k < nc; ++k)
         {
             const Contact& c = cs[k];
@@ -1738,10 +1766,10 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
             q.segA = chainFirst_[size_t(c.ca)] + c.sa;
             q.segB = (c.cb >= 0) ? chainFirst_[size_t(c.cb)] + c.sb : -1;
             Row& r = rows[k];
-            r.J = arena + c.off;
-            r.uA = flat_.data() + speedOffset_[size_t(c.ca)];
-            r.uB = (c.nB > 0) ? flat_.data() + speedOffset_[size_t(c.cb)] : nullptr;
-            r.nA = c.nA; r.nB = c.nB;
+            r.off = uint32_t(c.off);
+            r.uA = uint32_t(speedOffset_[size_t(c.ca)]);
+            r.uB = (c.nB > 0) ? uint32_t(speedOffset_[size_t(c.cb)]) : 0;
+            r.nA = int16_t(c.nA); r.nB = int16_t(c.nB);
             if (!exchange_) invert(r);
             takeImpulses(k, r);
         }
@@ -1773,8 +1801,13 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
                 const SolvePair& q = solvePairs_[k];
                 if (splitOf(q.la) > 1 || splitOf(q.lb) > 1) need += size_t(rows[k].size());
             }
-            kSplit_.resize(need);
-            size_t kUsed = 0;
+            // (after the built rows: the last solve's copies overwritten)
+            if (arena_.size() < arenaUsed_ + need) arena_.resize(arenaUsed_ + need);
+            if (arena_.size() > size_t(std::numeric_limits<uint32_t>::max()))
+            {
+                throw std::length_error("ChainSystem::solve: the contacts' rows exceed 2^32 numbers");
+            }
+            size_t kUsed = arenaUsed_;
             for (size_t k = 0; k < nc; ++k)
             {
                 Row& r = rows[k];
@@ -1782,10 +1815,11 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
                 const int sB = splitOf(solvePairs_[k].lb);
                 if (sA > 1 || sB > 1)
                 {
-                    double* copy = kSplit_.data() + kUsed;
+                    double* copy = arena_.data() + kUsed;
+                    const double* J = arena_.data() + r.off;
+                    std::copy(J, J + r.size(), copy);
+                    r.off = uint32_t(kUsed);
                     kUsed += size_t(r.size());
-                    std::copy(r.J, r.J + r.size(), copy);
-                    r.J = copy;
                     // W = n_A J_A K_A + n_B J_B K_B with the scaled K
                     double W[NR*NR] = {};
                     auto part = [&](const double* J, double* K, const int n, const int s)
@@ -1853,6 +1887,8 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
     auto sweepOnce = [&](size_t b0, size_t ni, int it, auto nDofs, const bool step = false)
     {
         constexpr int D = decltype(nDofs)::value;
+        const double* arena = arena_.data();
+        double* u = flat_.data();
         double maxdv = 0;
         for (size_t kk = 0; kk < ni; ++kk)
         {
@@ -1862,11 +1898,13 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
             double dv;
             if constexpr (D > 0)
             {
-                dv = (r.nB == 0) ? relaxRow<NR, D, 0>(r, mu, d) : relaxRow<NR, D, D>(r, mu, d);
+                dv = (r.nB == 0)
+                    ? relaxRow<NR, D, 0>(r, arena, u, wallsStill, mu, d)
+                    : relaxRow<NR, D, D>(r, arena, u, wallsStill, mu, d);
             }
             else
             {
-                dv = relaxRow<NR, -1, -1>(r, mu, d);
+                dv = relaxRow<NR, -1, -1>(r, arena, u, wallsStill, mu, d);
             }
             maxdv = std::max(maxdv, dv);
         }
@@ -1920,7 +1958,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
                 r.lambda[a] = l[a];
                 p[a] = beta*p[a] + d[a];
             }
-            addImpulse(NR, c, r.KA(), r.uA, r.nA, r.KB(), r.uB, r.nB);
+            impulse(r, c);
         }
     };
     // an island's solve in the statistics: stopped with its last sweep's
@@ -2764,18 +2802,23 @@ double ChainSystem::substep(double hMax)
             // (allTouch_: they are the list, the impulses and bounds of the
             // last solve in them, which warmStart and the pass below set)
             if (!allTouch_) contacts_.swap(touchScratch_);
-            contacts_.erase
-            (
-                std::remove_if
+            // (wallKept holds for all when no wall contact is behind its
+            // face, which the rows' pass found)
+            if (wallBehindFace_)
+            {
+                contacts_.erase
                 (
-                    contacts_.begin(), contacts_.end(),
-                    [&](const Contact& c)
-                    {
-                        return c.cb < 0 && !wallKept(c, chainGrow_[size_t(c.ca)] + wallHalf);
-                    }
-                ),
-                contacts_.end()
-            );
+                    std::remove_if
+                    (
+                        contacts_.begin(), contacts_.end(),
+                        [&](const Contact& c)
+                        {
+                            return c.cb < 0 && !wallKept(c, chainGrow_[size_t(c.ca)] + wallHalf);
+                        }
+                    ),
+                    contacts_.end()
+                );
+            }
         }
         else
         {

@@ -612,27 +612,29 @@ private:
     //  (and the arena is theirs still: buildRows drops the kept rows)
     bool sameAsKept(const std::vector<Contact>& cs) const;
     //- A contact's hot data in the impulse solver (NR rows: 2 in 2D, 3 in 3D)
-    //  (96 bytes in 2D, 136 in 3D: the sweeps stream a row and its
-    //  contact's rows in the arena, nothing else)
+    //  (64 bytes in 2D, a cache line; 96 in 3D: the sweeps stream a row
+    //  and its contact's rows in the arena, nothing else)
     template<int NR>
     struct SolverRow
     {
-        // the contact's rows from here on, as in the arena: J_A (NR x nA),
-        // K_A (nA x NR), J_B, K_B (nB) and W (NR x NR), column major (the
-        // arena's, or with an exchange a copy with the split K and W)
-        const double* J;
-        double* uA; double* uB;
-        int nA, nB;
+        // the contact's rows in the arena from off on: J_A (NR x nA), K_A
+        // (nA x NR), J_B, K_B (nB) and W (NR x NR), column major, then the
+        // wall's velocity (NR; with an exchange, a copy after the built
+        // rows with the split K and W)
+        uint32_t off;
+        uint32_t uA, uB;        // the chains' speeds in the gathered array
+        int16_t nA, nB;
         double lambda[NR];
-        double lo, target, vW[NR];
+        double lo, target;
         // 1/W_nn, and the inverse of the tangential block (2D: 1/W_tt)
         double invWn, iT[NR == 2 ? 1 : 4];
-        const double* KA() const { return J + NR*nA; }
-        const double* JB() const { return J + 2*NR*nA; }
-        const double* KB() const { return J + 2*NR*nA + NR*nB; }
-        const double* W() const { return J + 2*NR*(nA + nB); }
-        //- The rows' length from J on
-        int size() const { return 2*NR*(nA + nB) + NR*NR; }
+        //- Where each part starts from off on
+        int kA() const { return NR*nA; }
+        int jB() const { return 2*NR*nA; }
+        int kB() const { return 2*NR*nA + NR*nB; }
+        int w() const { return 2*NR*(nA + nB); }
+        //- The rows' length from off on, the wall's velocity included
+        int size() const { return 2*NR*(nA + nB) + NR*NR + NR; }
     };
     //- nncg: each row's change in the last sweep and its search direction
     //  (NR each, by row)
@@ -797,6 +799,9 @@ private:
     // the sub-step's contact lists, kept with their capacity
     std::vector<Contact> activeScratch_, penScratch_, touchScratch_;
     bool allTouch_ = false;     // every contact found touched: contacts_ is the list
+    //- The last buildRows met a wall contact behind its face (a gap below
+    //  minus the segment's radius: one wallKept may drop)
+    bool wallBehindFace_ = true;
     std::vector<double> approachScratch_;
     mutable std::vector<Contact> sortScratch_;
     std::vector<char> chainMark_;                // chainsOf's marks
@@ -835,6 +840,7 @@ private:
     struct SolvePair { int la, lb, segA, segB; };
     std::vector<SolvePair> solvePairs_;
     std::vector<double> arena_;
+    size_t arenaUsed_ = 0;      // its length the last buildRows used
     KeyCache specCache_, impactCache_, history_, historyNew_;
     //- Impacts caught by speculative contacts in this sub-step: their
     //  approach speed -v_n before the speculative pass stopped them
@@ -854,7 +860,6 @@ private:
     std::vector<std::pair<size_t, size_t>> localIslands_;   // (solveT)
     std::vector<int> pendingOf_, roots_, splitN_, mergeScratch_;
     std::vector<char> handedOver_;
-    std::vector<double> kSplit_;
 };
 
 template<>
