@@ -1653,6 +1653,17 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         r.lo = c.lo; r.target = c.target;
         if (warmed && memoryFound_[k]) impulse(r, r.lambda);
     };
+    // Ask for the cache lines of a row's rows in the arena, a few rows
+    // ahead in a pass: the sweeps' order (by island, forwards and
+    // backwards) is not one the hardware follows by itself, and a bed's
+    // sweeps over 100,000 chains took an eighth longer without
+    constexpr size_t ahead = 6;
+    auto prefetchRows = [&](const Row& r)
+    {
+        const char* p = reinterpret_cast<const char*>(arena_.data() + r.off);
+        const int bytes = int(sizeof(double))*r.size();
+        for (int o = 0; o < bytes; o += 64) __builtin_prefetch(p + o);
+    };
     // 1/W_nn and the inverse of the tangential block
     auto invert = [&](Row& r)
     {
@@ -1705,6 +1716,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         }
         for (size_t k = 0; k < nc; ++k)
         {
+            if (k + ahead < nc) prefetchRows(rows[k + ahead]);
             Row& r = rows[k];
             if (!kept)
             {
@@ -1893,6 +1905,10 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         for (size_t kk = 0; kk < ni; ++kk)
         {
             const size_t k = order_[b0 + ((it % 2 == 0) ? kk : ni - 1 - kk)];
+            if (kk + ahead < ni)
+            {
+                prefetchRows(rows[order_[b0 + ((it % 2 == 0) ? kk + ahead : ni - 1 - ahead - kk)]]);
+            }
             Row& r = rows[k];
             double* d = step ? cgStep_.data() + NR*k : nullptr;
             double dv;
