@@ -1307,8 +1307,12 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
     size_t total = 0;
     wallBehindFace_ = false;
     Mat3X G, GB;
-    for (Contact& c : cs)
+    for (size_t k = 0; k < cs.size(); ++k)
     {
+        // (the points of a contact a few ahead asked for: the contacts
+        // are in height order, their points in the narrow phase's)
+        if (k + 6 < cs.size()) prefetchContact(&points_[cs[k + 6].geo]);
+        Contact& c = cs[k];
         const Chain& A = chains_[c.ca];
         c.nA = A.nDofs();
         c.nB = (c.cb >= 0 && c.cb != c.ca) ? chains_[c.cb].nDofs() : 0;
