@@ -66,13 +66,19 @@ void bucketSort
     }
 }
 
-// Ask for the cache lines of an object read soon (a contact record, 192
-// bytes: three lines), so that reads out of order overlap
+// Ask for the cache lines of n bytes from p, read soon, so that reads out
+// of order overlap
+inline void prefetchBytes(const void* p, const size_t n)
+{
+    const char* b = static_cast<const char*>(p);
+    for (size_t o = 0; o < n; o += 64) __builtin_prefetch(b + o);
+}
+
+// the same for an object (a contact record, its points)
 template<class T>
 inline void prefetchContact(const T* p)
 {
-    const char* b = reinterpret_cast<const char*>(p);
-    for (size_t o = 0; o < sizeof(T); o += 64) __builtin_prefetch(b + o);
+    prefetchBytes(p, sizeof(T));
 }
 
 // The box of a capsule with axis a-b, grown by grow on every side (the
@@ -1317,15 +1323,12 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
         c.nA = A.nDofs();
         c.nB = (c.cb >= 0 && c.cb != c.ca) ? chains_[c.cb].nDofs() : 0;
         c.off = total;
-        total += size_t(2*nr*(c.nA + c.nB) + nr*nr + nr);
+        total += size_t(rowsLength(nr, c.nA, c.nB));
         if (total > arena_.size()) arena_.resize(std::max(total, arena_.size() + arena_.size()/4));
-        // (the solver's rows hold 32-bit places and 16-bit lengths)
-        if (total > size_t(std::numeric_limits<uint32_t>::max()) || c.nA > 32767 || c.nB > 32767)
+        // (the solver's rows hold 16-bit speed lengths)
+        if (c.nA > 32767 || c.nB > 32767)
         {
-            throw std::length_error
-            (
-                "ChainSystem: the contacts' rows exceed 2^32 numbers, or a chain 32767 speeds"
-            );
+            throw std::length_error("ChainSystem: a chain in contact has more than 32767 speeds");
         }
         // (a wall contact behind its face: the list taken again is checked
         // for those a search would not find, wallKept)
@@ -1419,7 +1422,17 @@ void ChainSystem::buildRows(std::vector<Contact>& cs)
         // (while the rows and the chains are in cache)
         c.vn0 = normalVelocity(c);
     }
+    checkRowPlaces(total);
     arenaUsed_ = total;
+}
+
+
+void ChainSystem::checkRowPlaces(const size_t n)
+{
+    if (n > size_t(std::numeric_limits<uint32_t>::max()))
+    {
+        throw std::length_error("ChainSystem: the contacts' rows exceed 2^32 numbers");
+    }
 }
 
 
@@ -1639,17 +1652,16 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
         while (parent[a] != a) { parent[a] = parent[parent[a]]; a = parent[a]; }
         return a;
     };
-    // a row's impulse, wall speed, bound and target from its contact, and
-    // its warm start, as applyImpulse would but on the gathered speeds
-    // (both ways of taking the rows)
-    // a row's chains' K and speeds (the arena and the gathered speeds as
-    // they are now)
+    // an impulse d on a row's chains, as applyImpulse would but on the
+    // gathered speeds (the arena and the speeds as they are now)
     auto impulse = [&](const Row& r, const double* d)
     {
         const double* J = arena_.data() + r.off;
         double* u = flat_.data();
         addImpulse(NR, d, J + r.kA(), u + r.uA, r.nA, J + r.kB(), u + r.uB, r.nB);
     };
+    // a row's impulse, bound and target from its contact, and its warm
+    // start (both ways of taking the rows)
     auto takeImpulses = [&](const size_t k, Row& r)
     {
         const Contact& c = cs[k];
@@ -1664,9 +1676,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
     constexpr size_t ahead = 6;
     auto prefetchRows = [&](const Row& r)
     {
-        const char* p = reinterpret_cast<const char*>(arena_.data() + r.off);
-        const int bytes = int(sizeof(double))*r.size();
-        for (int o = 0; o < bytes; o += 64) __builtin_prefetch(p + o);
+        prefetchBytes(arena_.data() + r.off, sizeof(double)*size_t(r.size()));
     };
     // 1/W_nn and the inverse of the tangential block
     auto invert = [&](Row& r)
@@ -1819,10 +1829,7 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
             }
             // (after the built rows: the last solve's copies overwritten)
             if (arena_.size() < arenaUsed_ + need) arena_.resize(arenaUsed_ + need);
-            if (arena_.size() > size_t(std::numeric_limits<uint32_t>::max()))
-            {
-                throw std::length_error("ChainSystem::solve: the contacts' rows exceed 2^32 numbers");
-            }
+            checkRowPlaces(arenaUsed_ + need);
             size_t kUsed = arenaUsed_;
             for (size_t k = 0; k < nc; ++k)
             {
@@ -1848,9 +1855,9 @@ int ChainSystem::solveT(std::vector<Contact>& cs, bool friction, const bool warm
                             for (int b = 0; b < NR; ++b)
                                 for (int j = 0; j < n; ++j) W[a + NR*b] += J[a + NR*j]*K[j + n*b];
                     };
-                    part(copy, copy + NR*r.nA, r.nA, sA);
-                    if (r.nB > 0) part(copy + 2*NR*r.nA, copy + 2*NR*r.nA + NR*r.nB, r.nB, sB);
-                    double* Wr = copy + 2*NR*(r.nA + r.nB);
+                    part(copy, copy + r.kA(), r.nA, sA);
+                    if (r.nB > 0) part(copy + r.jB(), copy + r.kB(), r.nB, sB);
+                    double* Wr = copy + r.w();
                     for (int a = 0; a < NR*NR; ++a) Wr[a] = W[a];
                 }
                 invert(r);

@@ -525,11 +525,22 @@ private:
     struct ContactPoints { Vec3 pA, pB, n; };
     mutable std::vector<ContactPoints> points_;
     //- Where a contact's rows start in the arena (nr rows: 2 in 2D, 3 in 3D)
-    static size_t offKA(const Contact& c, int nr) { return c.off + size_t(nr*c.nA); }
-    static size_t offJB(const Contact& c, int nr) { return c.off + size_t(2*nr*c.nA); }
-    static size_t offKB(const Contact& c, int nr) { return c.off + size_t(2*nr*c.nA + nr*c.nB); }
-    static size_t offW(const Contact& c, int nr) { return c.off + size_t(2*nr*(c.nA + c.nB)); }
-    static size_t offVWall(const Contact& c, int nr) { return offW(c, nr) + size_t(nr*nr); }
+    //  (the layout from the rows' start, for nr rows and speed lengths nA,
+    //  nB: the contacts' offsets, the solver rows' and the rows' length)
+    static constexpr int rowsKA(int nr, int nA) { return nr*nA; }
+    static constexpr int rowsJB(int nr, int nA) { return 2*nr*nA; }
+    static constexpr int rowsKB(int nr, int nA, int nB) { return 2*nr*nA + nr*nB; }
+    static constexpr int rowsW(int nr, int nA, int nB) { return 2*nr*(nA + nB); }
+    static constexpr int rowsVWall(int nr, int nA, int nB) { return 2*nr*(nA + nB) + nr*nr; }
+    static constexpr int rowsLength(int nr, int nA, int nB) { return 2*nr*(nA + nB) + nr*nr + nr; }
+    static size_t offKA(const Contact& c, int nr) { return c.off + size_t(rowsKA(nr, c.nA)); }
+    static size_t offJB(const Contact& c, int nr) { return c.off + size_t(rowsJB(nr, c.nA)); }
+    static size_t offKB(const Contact& c, int nr) { return c.off + size_t(rowsKB(nr, c.nA, c.nB)); }
+    static size_t offW(const Contact& c, int nr) { return c.off + size_t(rowsW(nr, c.nA, c.nB)); }
+    static size_t offVWall(const Contact& c, int nr) { return c.off + size_t(rowsVWall(nr, c.nA, c.nB)); }
+    //- Throws when the rows' arena (its length n) outgrows the solver
+    //  rows' 32-bit places
+    static void checkRowPlaces(size_t n);
     int nRows() const { return (p_.dim == Dimension::two) ? 2 : 3; }
 
     //- One sub-step of at most hMax, shortened at an impact; returns h taken
@@ -629,12 +640,12 @@ private:
         // 1/W_nn, and the inverse of the tangential block (2D: 1/W_tt)
         double invWn, iT[NR == 2 ? 1 : 4];
         //- Where each part starts from off on
-        int kA() const { return NR*nA; }
-        int jB() const { return 2*NR*nA; }
-        int kB() const { return 2*NR*nA + NR*nB; }
-        int w() const { return 2*NR*(nA + nB); }
+        int kA() const { return rowsKA(NR, nA); }
+        int jB() const { return rowsJB(NR, nA); }
+        int kB() const { return rowsKB(NR, nA, nB); }
+        int w() const { return rowsW(NR, nA, nB); }
         //- The rows' length from off on, the wall's velocity included
-        int size() const { return 2*NR*(nA + nB) + NR*NR + NR; }
+        int size() const { return rowsLength(NR, nA, nB); }
     };
     //- nncg: each row's change in the last sweep and its search direction
     //  (NR each, by row)
